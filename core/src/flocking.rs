@@ -1,0 +1,202 @@
+//! UAV formation and flocking controller (paper section III-D, DESIGN 2.3):
+//!
+//! ```text
+//! gamma_a = sum_{(i,j) in E} |y^_i - y^_j - c^_ij|^2
+//! phi_a   = gamma_a exp(-exp(B_a / k_a))
+//! w_i     = -K_a L_a grad_i phi_a + 1/2 (l_k - ydot_i) - sum_{j~i} (ydot_i - ydot_j)
+//! ```
+//!
+//! w is an acceleration [m/s^2]; positions metres, velocities m/s.
+
+use crate::geometry::{saturate, V2};
+use crate::navigation::{grad_phi, Neighbourhood, NavParams, NavTerms};
+
+/// Formation graph E with desired relative vectors `c_ij = y_i - y_j` (metres);
+/// undirected: `c_ji = -c_ij`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Formation {
+    pub edges: Vec<(usize, usize, V2)>,
+}
+
+impl Formation {
+    /// The paper's line along x: path graph 0~1~...~n-1, UAV i at x offset i * spacing
+    /// (west to east), so `c_{i,i+1} = (-spacing, 0)`.
+    pub fn line(n: usize, spacing: f64) -> Self {
+        let edges = (0..n.saturating_sub(1)).map(|i| (i, i + 1, V2::new(-spacing, 0.0))).collect();
+        Formation { edges }
+    }
+
+    /// The formation neighbours j of i with c_ij (as seen from i).
+    pub fn neighbours(&self, i: usize) -> impl Iterator<Item = (usize, V2)> + '_ {
+        self.edges.iter().filter_map(move |&(a, b, c)| {
+            if a == i {
+                Some((b, c))
+            } else if b == i {
+                Some((a, -c))
+            } else {
+                None
+            }
+        })
+    }
+
+    /// gamma_a over every edge (scaled), or over i's edges only when `only` is Some(i)
+    /// (the local variant).
+    pub fn gamma(&self, pos: &[V2], length_unit: f64, only: Option<usize>) -> f64 {
+        self.edges
+            .iter()
+            .filter(|(a, b, _)| only.is_none_or(|i| *a == i || *b == i))
+            .map(|&(a, b, c)| ((pos[a] - pos[b] - c) / length_unit).norm_squared())
+            .sum()
+    }
+
+    /// grad_i gamma_a = 2 sum_{j~i} (y^_i - y^_j - c^_ij), scaled.
+    pub fn grad_gamma(&self, i: usize, pos: &[V2], length_unit: f64) -> V2 {
+        self.neighbours(i)
+            .map(|(j, c)| (pos[i] - pos[j] - c) / length_unit * 2.0)
+            .fold(V2::zeros(), |a, b| a + b)
+    }
+}
+
+/// UAV controller parameters (DESIGN 2.3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlockParams {
+    pub nav: NavParams,
+    /// V, cruise speed [m/s].
+    pub cruise_speed: f64,
+    /// kappa, lateral gain [1/s].
+    pub lateral_gain: f64,
+    /// |w| limit [m/s^2]; infinite when unset.
+    pub max_accel: f64,
+}
+
+/// l_k(y) = ( sat_V(kappa (c_k - mean_x(y))), s_k V ) — the same for every UAV.
+pub fn guidance(centre_x: f64, direction: f64, mean_x: f64, p: &FlockParams) -> V2 {
+    let lateral = (p.lateral_gain * (centre_x - mean_x)).clamp(-p.cruise_speed, p.cruise_speed);
+    V2::new(lateral, direction * p.cruise_speed)
+}
+
+/// UAV i's acceleration w_i (DESIGN 2.3).
+///
+/// `pos`/`vel`: every UAV (metres, m/s) as this agent sees them; `nb`: its collision
+/// neighbour terms (UAV shell); `global`: the coordinator's (gamma_a, B_a) in central
+/// mode, None for local (then gamma_i over i's own edges and B_i); `l`: l_k.
+/// A breached shell turns into a full `max_accel` (or V per second) escape.
+pub fn uav_accel(
+    i: usize,
+    pos: &[V2],
+    vel: &[V2],
+    formation: &Formation,
+    nb: &Neighbourhood,
+    global: Option<&NavTerms>,
+    l: V2,
+    p: &FlockParams,
+) -> V2 {
+    let limit = if p.max_accel.is_finite() { p.max_accel } else { p.cruise_speed };
+    if nb.breaches > 0 {
+        let n = nb.escape.norm();
+        return if n > 0.0 { nb.escape * (limit / n) } else { V2::zeros() };
+    }
+    let lu = p.nav.length_unit;
+    let (gamma, log_beta) = match global {
+        Some(g) => (g.gamma, g.log_beta),
+        None => (formation.gamma(pos, lu, Some(i)), nb.log_beta),
+    };
+    let grad = grad_phi(gamma, log_beta, formation.grad_gamma(i, pos, lu), nb.grad_log_beta, p.nav.k);
+    let damping = formation
+        .neighbours(i)
+        .map(|(j, _)| vel[i] - vel[j])
+        .fold(V2::zeros(), |a, b| a + b);
+    let w = -grad * (p.nav.gain * lu) + (l - vel[i]) * 0.5 - damping;
+    saturate(w, p.max_accel)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::collision::Shell;
+    use crate::navigation::{global_log_beta, neighbour_terms, phi};
+    use crate::rng::{Rng, Stream};
+
+    fn params() -> FlockParams {
+        FlockParams {
+            nav: NavParams { length_unit: 25.0, shell: Shell::new(50.0, 20.0, 25.0), k: 4.0, gain: 0.5 },
+            cruise_speed: 60.0,
+            lateral_gain: 0.5,
+            max_accel: f64::INFINITY,
+        }
+    }
+
+    fn phi_a(pos: &[V2], f: &Formation, p: &FlockParams) -> f64 {
+        let alive = vec![true; pos.len()];
+        let (b, breaches) = global_log_beta(pos, &alive, &p.nav.shell, p.nav.length_unit);
+        assert_eq!(breaches, 0);
+        phi(f.gamma(pos, p.nav.length_unit, None), b, p.nav.k)
+    }
+
+    #[test]
+    fn phi_a_gradient_matches_central_finite_differences() {
+        let p = params();
+        let f = Formation::line(4, 40.0);
+        let mut rng = Rng::new(3, Stream::UavInit, 0);
+        let lu = p.nav.length_unit;
+        let mut near = 0;
+        for _ in 0..40 {
+            let mut pos: Vec<V2> = Vec::new();
+            while pos.len() < 4 {
+                let c = V2::new(rng.range(-60.0, 60.0), rng.range(-40.0, 40.0));
+                if pos.iter().all(|q| (q - c).norm() > 23.0) {
+                    pos.push(c);
+                }
+            }
+            let alive = vec![true; 4];
+            let (b, _) = global_log_beta(&pos, &alive, &p.nav.shell, lu);
+            let g = f.gamma(&pos, lu, None);
+            for i in 0..4 {
+                let nb = neighbour_terms(i, pos[i], pos.iter().copied().enumerate(), &p.nav.shell, lu);
+                if nb.breaches > 0 {
+                    continue;
+                }
+                if nb.grad_log_beta.norm() > 0.0 {
+                    near += 1;
+                }
+                let an = grad_phi(g, b, f.grad_gamma(i, &pos, lu), nb.grad_log_beta, p.nav.k);
+                let h = 1e-5 * lu;
+                let mut fd = V2::zeros();
+                for c in 0..2 {
+                    let mut a = pos.clone();
+                    let mut m = pos.clone();
+                    a[i][c] += h;
+                    m[i][c] -= h;
+                    fd[c] = (phi_a(&a, &f, &p) - phi_a(&m, &f, &p)) / 2e-5;
+                }
+                let rel = (fd - an).norm() / an.norm();
+                assert!(rel < 1e-6, "rel {rel} fd {fd:?} an {an:?}");
+            }
+        }
+        assert!(near > 20);
+    }
+
+    #[test]
+    fn formation_in_shape_and_synchronised_needs_no_correction() {
+        let p = params();
+        let f = Formation::line(3, 125.0);
+        let pos = vec![V2::new(-125.0, 0.0), V2::new(0.0, 0.0), V2::new(125.0, 0.0)];
+        let l = guidance(0.0, 1.0, 0.0, &p);
+        let vel = vec![l; 3];
+        for i in 0..3 {
+            let nb = neighbour_terms(i, pos[i], pos.iter().copied().enumerate(), &p.nav.shell, 25.0);
+            let w = uav_accel(i, &pos, &vel, &f, &nb, None, l, &p);
+            assert!(w.norm() < 1e-12, "{w:?}");
+        }
+        assert_eq!(f.neighbours(1).count(), 2);
+        assert_eq!(f.neighbours(0).next(), Some((1, V2::new(-125.0, 0.0))));
+        assert_eq!(f.neighbours(1).next(), Some((0, V2::new(125.0, 0.0))));
+    }
+
+    #[test]
+    fn guidance_saturates_laterally() {
+        let p = params();
+        assert_eq!(guidance(1000.0, -1.0, 0.0, &p), V2::new(60.0, -60.0));
+        assert_eq!(guidance(10.0, 1.0, 0.0, &p), V2::new(5.0, 60.0));
+    }
+}

@@ -1,0 +1,65 @@
+//! Seeded initial conditions (DESIGN 4: `ugv.init_radius`, `uav.init_x/init_y`,
+//! `uav.init_speed`, `target.start`).
+
+use crate::geometry::V2;
+use crate::rng::{Rng, Stream};
+use crate::scenario::Scenario;
+
+/// Everything drawn from the seed before tick 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InitialState {
+    pub ugv_pos: Vec<V2>,
+    pub uav_pos: Vec<V2>,
+    pub uav_vel: Vec<V2>,
+    pub target_start: V2,
+    pub target_heading: f64,
+}
+
+/// Points drawn by `draw` until every pair is farther apart than `min_sep`.
+/// None when `tries` draws in a row failed (the scenario validation makes that rare).
+fn place(n: usize, min_sep: f64, rng: &mut Rng, mut draw: impl FnMut(&mut Rng) -> V2) -> Option<Vec<V2>> {
+    let mut pts: Vec<V2> = Vec::with_capacity(n);
+    let min2 = min_sep * min_sep;
+    while pts.len() < n {
+        let mut placed = false;
+        for _ in 0..100_000 {
+            let c = draw(rng);
+            if pts.iter().all(|q| (q - c).norm_squared() > min2) {
+                pts.push(c);
+                placed = true;
+                break;
+            }
+        }
+        if !placed {
+            return None;
+        }
+    }
+    Some(pts)
+}
+
+/// Draw the initial state of `s` (pure function of the scenario and its seed).
+pub fn initial_state(s: &Scenario) -> Result<InitialState, String> {
+    let seed = s.run.seed;
+    let mut rg = Rng::new(seed, Stream::UgvInit, 0);
+    let r0 = s.ugv.init_radius;
+    let ugv_pos = place(s.ugv.count as usize, s.ugv.sensing_zone, &mut rg, |r| {
+        // uniform in the disc: sqrt of a uniform radius
+        let rad = r0 * r.uniform().sqrt();
+        let th = r.range(0.0, std::f64::consts::TAU);
+        V2::new(rad * th.cos(), rad * th.sin())
+    })
+    .ok_or("ugv.init_radius: could not place the UGVs farther apart than ugv.sensing_zone")?;
+    let mut ra = Rng::new(seed, Stream::UavInit, 0);
+    let (bx, by) = (s.uav.init_x, s.uav.init_y);
+    let uav_pos = place(s.uav.count as usize, s.uav.sensing_zone, &mut ra, |r| V2::new(r.range(bx[0], bx[1]), r.range(by[0], by[1])))
+        .ok_or("uav.init_x: could not place the UAVs farther apart than uav.sensing_zone")?;
+    let v = s.uav.init_speed;
+    let uav_vel = (0..s.uav.count).map(|_| V2::new(ra.range(-v, v), ra.range(-v, v))).collect();
+    let mut rt = Rng::new(seed, Stream::Target, 0);
+    let part = s.partition()?;
+    let a = part.area;
+    let drawn = V2::new(rt.range(a.x_min, a.x_max), rt.range(a.y_min, a.y_max));
+    let target_start = s.target.start.map(|p| V2::new(p[0], p[1])).unwrap_or(drawn);
+    let target_heading = rt.range(0.0, std::f64::consts::TAU);
+    Ok(InitialState { ugv_pos, uav_pos, uav_vel, target_start, target_heading })
+}

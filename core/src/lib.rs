@@ -1,0 +1,29 @@
+//! # cordon-core
+//!
+//! The pure model of the switched UGV–UAV cooperative search (the paper in
+//! `shared/seeds/`, written out numerically safely in `DESIGN.md` section 2).
+//!
+//! No I/O, no IPC and no wall clock live here: every function is a plain function of
+//! plain data, so the in-process runner and the agent processes call the very same
+//! code and produce the same bits.
+//!
+//! Units: metres, seconds, m/s, m/s^2, unless a doc comment says "scaled" — the
+//! navigation functions work in the scaled frame `x^ = x / L` (DESIGN 2).
+
+pub mod assignment;
+pub mod collision;
+pub mod coverage;
+pub mod flocking;
+pub mod frame;
+pub mod geometry;
+pub mod init;
+pub mod model;
+pub mod navigation;
+pub mod partition;
+pub mod rng;
+pub mod scenario;
+pub mod sensing;
+pub mod switching;
+pub mod target;
+
+pub use geometry::V2;

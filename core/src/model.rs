@@ -1,0 +1,75 @@
+//! Everything derived once from a scenario that every role needs: the partition, the
+//! switching automaton, both groups' navigation parameters, the formation and the
+//! target's constants. Each process builds the same `Model` from the same scenario.
+
+use crate::collision::Shell;
+use crate::flocking::{FlockParams, Formation};
+use crate::navigation::{NavMode, NavParams};
+use crate::partition::Partition;
+use crate::scenario::{Nav, Scenario};
+use crate::switching::Switching;
+use crate::target::TargetParams;
+
+/// Derived, immutable model of one scenario.
+#[derive(Debug, Clone)]
+pub struct Model {
+    pub scenario: Scenario,
+    pub partition: Partition,
+    pub switching: Switching,
+    pub ugv_nav: NavParams,
+    pub uav: FlockParams,
+    pub formation: Formation,
+    pub target: TargetParams,
+    pub nav_mode: NavMode,
+}
+
+impl Model {
+    pub fn new(s: &Scenario) -> Result<Self, String> {
+        let partition = s.partition()?;
+        let switching = Switching::new(&partition, s.uav.turn_margin, s.ugv.go_threshold);
+        let g = &s.ugv;
+        let ugv_nav = NavParams {
+            length_unit: g.length_unit,
+            shell: Shell::new(g.sensing_zone, g.protected_radius, g.length_unit),
+            k: g.k,
+            gain: g.gain,
+        };
+        let a = &s.uav;
+        let uav = FlockParams {
+            nav: NavParams {
+                length_unit: a.length_unit,
+                shell: Shell::new(a.sensing_zone, a.protected_radius, a.length_unit),
+                k: a.k,
+                gain: a.gain,
+            },
+            cruise_speed: a.cruise_speed,
+            lateral_gain: a.lateral_gain,
+            max_accel: a.max_accel,
+        };
+        let formation = Formation::line(a.count as usize, a.formation_spacing);
+        let target = TargetParams {
+            motion: s.target.motion,
+            speed: s.target.speed,
+            turn_rate: s.target.turn_rate,
+            area: partition.area,
+            columns: partition.columns.clone(),
+        };
+        let nav_mode = match s.comm.nav {
+            Nav::Central => NavMode::Central,
+            Nav::Local => NavMode::Local,
+        };
+        Ok(Model { scenario: s.clone(), partition, switching, ugv_nav, uav, formation, target, nav_mode })
+    }
+
+    pub fn n_ugv(&self) -> usize {
+        self.scenario.ugv.count as usize
+    }
+
+    pub fn n_uav(&self) -> usize {
+        self.scenario.uav.count as usize
+    }
+
+    pub fn dt(&self) -> f64 {
+        self.scenario.run.dt
+    }
+}

@@ -1,0 +1,50 @@
+//! Target sensing (DESIGN 2.6): each UGV's four axis-aligned rays of length
+//! `detection_range` from its actual position, and each UAV's square footprint.
+
+use crate::geometry::{Segment, V2};
+
+/// The four rays (+x, -x, +y, -y) of a UGV at `p`, metres.
+pub fn rays(p: V2, range: f64) -> [Segment; 4] {
+    [
+        Segment::new(p, p + V2::new(range, 0.0)),
+        Segment::new(p, p + V2::new(-range, 0.0)),
+        Segment::new(p, p + V2::new(0.0, range)),
+        Segment::new(p, p + V2::new(0.0, -range)),
+    ]
+}
+
+/// Whether the target's motion segment crosses one of the UGV's rays.
+pub fn rays_hit(p: V2, range: f64, motion: &Segment) -> bool {
+    rays(p, range).iter().any(|r| r.intersects(motion))
+}
+
+/// Whether q lies on one of the rays of a UGV at p (used by the no-gap checks).
+pub fn ray_covers_point(p: V2, range: f64, q: V2) -> bool {
+    let d = q - p;
+    let tol = 1e-9 * range.max(1.0);
+    (d.y.abs() <= tol && d.x.abs() <= range + tol) || (d.x.abs() <= tol && d.y.abs() <= range + tol)
+}
+
+/// Whether q is inside the square footprint of side `width` centred on c.
+pub fn footprint_contains(c: V2, width: f64, q: V2) -> bool {
+    let h = 0.5 * width;
+    (q.x - c.x).abs() <= h && (q.y - c.y).abs() <= h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn crossing_a_ray_is_seen_and_passing_beyond_its_end_is_not() {
+        let g = V2::new(0.0, 0.0);
+        let cross = Segment::new(V2::new(100.0, -1.0), V2::new(100.0, 1.0));
+        assert!(rays_hit(g, 300.0, &cross));
+        let beyond = Segment::new(V2::new(301.0, -1.0), V2::new(301.0, 1.0));
+        assert!(!rays_hit(g, 300.0, &beyond));
+        let vertical = Segment::new(V2::new(-1.0, -250.0), V2::new(1.0, -250.0));
+        assert!(rays_hit(g, 300.0, &vertical));
+        assert!(footprint_contains(V2::new(0.0, 0.0), 125.0, V2::new(62.5, -62.0)));
+        assert!(!footprint_contains(V2::new(0.0, 0.0), 125.0, V2::new(62.6, 0.0)));
+    }
+}
