@@ -1,1 +1,78 @@
-//! placeholder
+//! # cordon-agent
+//!
+//! One vehicle's control step (DESIGN 2.2, 2.3, 3): from the world's frame, its
+//! neighbours (r < eps) and — in `comm.nav = "central"` — the coordinator's globals of
+//! the same tick. The `cordon-agent` process and the in-process runner both call
+//! [`Agent::step`]; there is no second copy of the math.
+
+use cordon_core::flocking::{guidance, uav_accel};
+use cordon_core::frame::{Frame, Globals, Kind};
+use cordon_core::model::Model;
+use cordon_core::navigation::{neighbour_terms, ugv_velocity, NavMode, NavTerms};
+use cordon_core::switching::mean;
+use cordon_core::V2;
+
+/// One vehicle's controller.
+#[derive(Debug, Clone)]
+pub struct Agent {
+    pub kind: Kind,
+    pub id: usize,
+    model: Model,
+}
+
+impl Agent {
+    pub fn new(model: &Model, kind: Kind, id: usize) -> Self {
+        Agent { kind, id, model: model.clone() }
+    }
+
+    /// Whether this agent needs the coordinator's globals of the tick before it can act.
+    pub fn needs_globals(&self) -> bool {
+        self.model.nav_mode == NavMode::Central
+    }
+
+    /// The control of tick `frame.tick`: a velocity [m/s] for a UGV, an acceleration
+    /// [m/s^2] for a UAV. `globals` must be of the same tick when `needs_globals()`;
+    /// `goal` is this UGV's goal (ignored for UAVs).
+    pub fn step(&mut self, frame: &Frame, globals: Option<&Globals>, goal: V2) -> V2 {
+        match self.kind {
+            Kind::Ugv => self.ugv(frame, globals, goal),
+            Kind::Uav => self.uav(frame, globals),
+        }
+    }
+
+    fn ugv(&self, frame: &Frame, globals: Option<&Globals>, goal: V2) -> V2 {
+        let m = &self.model;
+        let me = frame.ugvs[self.id];
+        if !me.alive {
+            return V2::zeros();
+        }
+        let others = frame.ugvs.iter().enumerate().map(|(j, v)| (j, v.pos));
+        let nb = neighbour_terms(self.id, me.pos, others, &m.ugv_nav.shell, m.ugv_nav.length_unit);
+        let global = match (m.nav_mode, globals) {
+            (NavMode::Central, Some(g)) => Some(NavTerms { gamma: g.gamma, log_beta: g.log_beta, breaches: 0 }),
+            _ => None,
+        };
+        ugv_velocity(me.pos, goal, &nb, global.as_ref(), &m.ugv_nav, m.scenario.ugv.max_speed)
+    }
+
+    fn uav(&self, frame: &Frame, globals: Option<&Globals>) -> V2 {
+        let m = &self.model;
+        let (phase, global) = match (m.nav_mode, globals) {
+            (NavMode::Central, Some(g)) => {
+                (g.phase, Some(NavTerms { gamma: g.gamma_a, log_beta: g.log_beta_a, breaches: 0 }))
+            }
+            _ => (frame.phase, None),
+        };
+        if !phase.uavs_active() {
+            return V2::zeros();
+        }
+        let sweep = m.switching.sweep(phase).or(m.switching.columns.last());
+        let Some(sweep) = sweep else { return V2::zeros() };
+        let pos: Vec<V2> = frame.uavs.iter().map(|v| v.pos).collect();
+        let vel: Vec<V2> = frame.uavs.iter().map(|v| v.vel).collect();
+        let l = guidance(sweep.centre_x, sweep.direction, mean(pos.iter().copied()).x, &m.uav);
+        let lu = m.uav.nav.length_unit;
+        let nb = neighbour_terms(self.id, pos[self.id], pos.iter().copied().enumerate(), &m.uav.nav.shell, lu);
+        uav_accel(self.id, &pos, &vel, &m.formation, &nb, global.as_ref(), l, &m.uav)
+    }
+}

@@ -224,14 +224,8 @@ mod tests {
 
     #[test]
     fn rejects_too_few_vehicles_and_non_finite_costs() {
-        assert_eq!(
-            hungarian(&[vec![1.0], vec![2.0]]),
-            Err(AssignError::TooFewVehicles { points: 2, vehicles: 1 })
-        );
-        assert_eq!(
-            hungarian(&[vec![1.0, f64::NAN]]),
-            Err(AssignError::NonFiniteCost { row: 0, col: 1 })
-        );
+        assert_eq!(hungarian(&[vec![1.0], vec![2.0]]), Err(AssignError::TooFewVehicles { points: 2, vehicles: 1 }));
+        assert_eq!(hungarian(&[vec![1.0, f64::NAN]]), Err(AssignError::NonFiniteCost { row: 0, col: 1 }));
     }
 
     #[test]

@@ -91,10 +91,7 @@ impl Shell {
             // Only reachable by rounding right at the shell.
             return PairTerm::Breach;
         }
-        PairTerm::Near {
-            ln_beta_tilde: (num / (1.0 - self.b0)).ln(),
-            dln_ds: self.dbeta_ds(s) / num,
-        }
+        PairTerm::Near { ln_beta_tilde: (num / (1.0 - self.b0)).ln(), dln_ds: self.dbeta_ds(s) / num }
     }
 }
 
@@ -106,11 +103,10 @@ mod tests {
     fn paper_dbeta_dr_at_r(r: f64, e: f64) -> f64 {
         let num = -4.0
             * (r.powi(-4) + (r * r - e * e).powi(-2)).exp()
-            * e * e
+            * e
+            * e
             * (3.0 * r.powi(4) - 3.0 * r * r * e * e + e.powi(4));
-        let den = (r.powi(-4).exp() + (r * r - e * e).powi(-2).exp()).powi(2)
-            * r.powi(5)
-            * (r * r - e * e).powi(3);
+        let den = (r.powi(-4).exp() + (r * r - e * e).powi(-2).exp()).powi(2) * r.powi(5) * (r * r - e * e).powi(3);
         num / den
     }
 

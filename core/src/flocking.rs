@@ -9,7 +9,7 @@
 //! w is an acceleration [m/s^2]; positions metres, velocities m/s.
 
 use crate::geometry::{saturate, V2};
-use crate::navigation::{grad_phi, Neighbourhood, NavParams, NavTerms};
+use crate::navigation::{grad_phi, NavParams, NavTerms, Neighbourhood};
 
 /// Formation graph E with desired relative vectors `c_ij = y_i - y_j` (metres);
 /// undirected: `c_ji = -c_ij`.
@@ -51,9 +51,7 @@ impl Formation {
 
     /// grad_i gamma_a = 2 sum_{j~i} (y^_i - y^_j - c^_ij), scaled.
     pub fn grad_gamma(&self, i: usize, pos: &[V2], length_unit: f64) -> V2 {
-        self.neighbours(i)
-            .map(|(j, c)| (pos[i] - pos[j] - c) / length_unit * 2.0)
-            .fold(V2::zeros(), |a, b| a + b)
+        self.neighbours(i).map(|(j, c)| (pos[i] - pos[j] - c) / length_unit * 2.0).fold(V2::zeros(), |a, b| a + b)
     }
 }
 
@@ -81,6 +79,7 @@ pub fn guidance(centre_x: f64, direction: f64, mean_x: f64, p: &FlockParams) -> 
 /// neighbour terms (UAV shell); `global`: the coordinator's (gamma_a, B_a) in central
 /// mode, None for local (then gamma_i over i's own edges and B_i); `l`: l_k.
 /// A breached shell turns into a full `max_accel` (or V per second) escape.
+#[allow(clippy::too_many_arguments)]
 pub fn uav_accel(
     i: usize,
     pos: &[V2],
@@ -102,10 +101,7 @@ pub fn uav_accel(
         None => (formation.gamma(pos, lu, Some(i)), nb.log_beta),
     };
     let grad = grad_phi(gamma, log_beta, formation.grad_gamma(i, pos, lu), nb.grad_log_beta, p.nav.k);
-    let damping = formation
-        .neighbours(i)
-        .map(|(j, _)| vel[i] - vel[j])
-        .fold(V2::zeros(), |a, b| a + b);
+    let damping = formation.neighbours(i).map(|(j, _)| vel[i] - vel[j]).fold(V2::zeros(), |a, b| a + b);
     let w = -grad * (p.nav.gain * lu) + (l - vel[i]) * 0.5 - damping;
     saturate(w, p.max_accel)
 }

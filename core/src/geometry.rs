@@ -56,9 +56,7 @@ impl Segment {
         let d2 = cross(o.b - o.a, self.b - o.a);
         let d3 = cross(self.b - self.a, o.a - self.a);
         let d4 = cross(self.b - self.a, o.b - self.a);
-        if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
-            && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
-        {
+        if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0)) {
             return true;
         }
         let on = |p: V2, q: V2, r: V2| {

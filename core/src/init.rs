@@ -51,8 +51,10 @@ pub fn initial_state(s: &Scenario) -> Result<InitialState, String> {
     .ok_or("ugv.init_radius: could not place the UGVs farther apart than ugv.sensing_zone")?;
     let mut ra = Rng::new(seed, Stream::UavInit, 0);
     let (bx, by) = (s.uav.init_x, s.uav.init_y);
-    let uav_pos = place(s.uav.count as usize, s.uav.sensing_zone, &mut ra, |r| V2::new(r.range(bx[0], bx[1]), r.range(by[0], by[1])))
-        .ok_or("uav.init_x: could not place the UAVs farther apart than uav.sensing_zone")?;
+    let uav_pos = place(s.uav.count as usize, s.uav.sensing_zone, &mut ra, |r| {
+        V2::new(r.range(bx[0], bx[1]), r.range(by[0], by[1]))
+    })
+    .ok_or("uav.init_x: could not place the UAVs farther apart than uav.sensing_zone")?;
     let v = s.uav.init_speed;
     let uav_vel = (0..s.uav.count).map(|_| V2::new(ra.range(-v, v), ra.range(-v, v))).collect();
     let mut rt = Rng::new(seed, Stream::Target, 0);

@@ -10,6 +10,9 @@
 //! Units: metres, seconds, m/s, m/s^2, unless a doc comment says "scaled" — the
 //! navigation functions work in the scaled frame `x^ = x / L` (DESIGN 2).
 
+// `!(x > 0.0)` is deliberate throughout: it rejects NaN along with the out-of-range.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod assignment;
 pub mod collision;
 pub mod coverage;

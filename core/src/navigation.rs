@@ -252,7 +252,13 @@ mod tests {
     fn hessian_at_goal_is_two_exp_minus_beta_root_identity() {
         let p = params();
         // Guard-point-like goals with some pairs closer than eps (B != 0 at the goal).
-        let goals = vec![V2::new(0.0, 0.0), V2::new(187.5, 0.0), V2::new(375.0, 0.0), V2::new(0.0, 150.0), V2::new(500.0, 500.0)];
+        let goals = vec![
+            V2::new(0.0, 0.0),
+            V2::new(187.5, 0.0),
+            V2::new(375.0, 0.0),
+            V2::new(0.0, 150.0),
+            V2::new(500.0, 500.0),
+        ];
         let alive = vec![true; goals.len()];
         let t = ugv_terms(&goals, &goals, &alive, &p);
         assert!(t.log_beta < 0.0);

@@ -162,10 +162,7 @@ mod tests {
             let n = 400;
             for i in 0..=n {
                 let q = e.a + (e.b - e.a) * (i as f64 / n as f64);
-                assert!(
-                    p.guard_points.iter().any(|g| ray_covers_point(*g, range, q)),
-                    "gap at {q:?} on {e:?}"
-                );
+                assert!(p.guard_points.iter().any(|g| ray_covers_point(*g, range, q)), "gap at {q:?} on {e:?}");
             }
         }
     }
@@ -173,7 +170,10 @@ mod tests {
     #[test]
     fn no_fence_gap() {
         assert_no_gap(&paper(), 300.0);
-        assert_no_gap(&Partition::new(Layout::Columns { columns: 3, width: 700.0, height: 1000.0, spacing: 250.0 }).unwrap(), 250.0);
+        assert_no_gap(
+            &Partition::new(Layout::Columns { columns: 3, width: 700.0, height: 1000.0, spacing: 250.0 }).unwrap(),
+            250.0,
+        );
         assert_no_gap(&Partition::new(Layout::Cells { k: 3, width: 1000.0, detection_range: 300.0 }).unwrap(), 300.0);
         assert_no_gap(&Partition::new(Layout::Cells { k: 2, width: 500.0, detection_range: 300.0 }).unwrap(), 300.0);
     }

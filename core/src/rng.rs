@@ -30,7 +30,8 @@ pub enum Stream {
 impl Rng {
     /// A generator for `stream` of run `seed` (plus `sub`, e.g. an agent id).
     pub fn new(seed: u64, stream: Stream, sub: u64) -> Self {
-        let mut x = seed ^ (stream as u64).wrapping_mul(0xD1B5_4A32_D192_ED03) ^ sub.wrapping_mul(0x8CB9_2BA7_2F3D_8DD7);
+        let mut x =
+            seed ^ (stream as u64).wrapping_mul(0xD1B5_4A32_D192_ED03) ^ sub.wrapping_mul(0x8CB9_2BA7_2F3D_8DD7);
         let s = [splitmix(&mut x), splitmix(&mut x), splitmix(&mut x), splitmix(&mut x)];
         Rng { s }
     }

@@ -75,13 +75,34 @@ macro_rules! section {
 section!(RawRun { name: String, seed: u64, dt: f64, max_time: f64, stop_on_detection: bool, log_every: u64 });
 section!(RawArea { layout: Layout, columns: u32, cells: u32, column_width: f64, height: f64, guard_spacing: f64 });
 section!(RawUgv {
-    count: u32, max_speed: f64, detection_range: f64, sensing_zone: f64, protected_radius: f64,
-    length_unit: f64, k: f64, gain: f64, go_threshold: f64, assignment: AssignmentKind, init_radius: f64,
+    count: u32,
+    max_speed: f64,
+    detection_range: f64,
+    sensing_zone: f64,
+    protected_radius: f64,
+    length_unit: f64,
+    k: f64,
+    gain: f64,
+    go_threshold: f64,
+    assignment: AssignmentKind,
+    init_radius: f64,
 });
 section!(RawUav {
-    count: u32, footprint_width: f64, formation_spacing: f64, cruise_speed: f64, lateral_gain: f64,
-    turn_margin: f64, sensing_zone: f64, protected_radius: f64, length_unit: f64, k: f64, gain: f64,
-    max_accel: f64, init_x: [f64; 2], init_y: [f64; 2], init_speed: f64,
+    count: u32,
+    footprint_width: f64,
+    formation_spacing: f64,
+    cruise_speed: f64,
+    lateral_gain: f64,
+    turn_margin: f64,
+    sensing_zone: f64,
+    protected_radius: f64,
+    length_unit: f64,
+    k: f64,
+    gain: f64,
+    max_accel: f64,
+    init_x: [f64; 2],
+    init_y: [f64; 2],
+    init_speed: f64,
 });
 section!(RawTarget { motion: Motion, speed: f64, start: Start, turn_rate: f64 });
 section!(RawComm { nav: Nav, delay_ticks: u32, drop_prob: f64, range: f64 });
@@ -208,8 +229,8 @@ pub mod defaults {
     pub const GO_THRESHOLD: f64 = 1e-3;
     pub const UGV_INIT_RADIUS: f64 = 4500.0;
     pub const UAV_CRUISE_SPEED: f64 = 60.0;
-    pub const UAV_LATERAL_GAIN: f64 = 0.5;
-    pub const UAV_TURN_MARGIN: f64 = 300.0;
+    pub const UAV_LATERAL_GAIN: f64 = 1.0;
+    pub const UAV_TURN_MARGIN: f64 = 400.0;
     pub const UAV_SENSING_ZONE: f64 = 50.0;
     pub const UAV_PROTECTED_RADIUS: f64 = 20.0;
     pub const UAV_K: f64 = 4.0;
@@ -258,15 +279,28 @@ pub fn parse(src: &str, file: &str, stem: &str, overrides: &[String]) -> Result<
     let ctx = Ctx { file };
     let mut table: toml::Table = src.parse().map_err(|e: toml::de::Error| {
         let msg = e.message().replace('\n', " ");
-        let at = e.span().map(|s| line_col(src, s.start)).map(|(l, c)| format!("line {l}, column {c}: ")).unwrap_or_default();
+        let at = e
+            .span()
+            .map(|s| line_col(src, s.start))
+            .map(|(l, c)| format!("line {l}, column {c}: "))
+            .unwrap_or_default();
         ctx.err("", format!("{at}invalid TOML: {msg}"))
     })?;
     for o in overrides {
-        apply_override(&mut table, o).map_err(|m| ScenarioError { file: "--set".into(), key: o.clone(), message: m })?;
+        apply_override(&mut table, o).map_err(|m| ScenarioError {
+            file: "--set".into(),
+            key: o.clone(),
+            message: m,
+        })?;
     }
     let raw: RawScenario = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
         let path = e.path().to_string();
-        let inner = e.into_inner().to_string().replace('\n', " ");
+        let mut inner = e.into_inner().to_string().replace('\n', " ");
+        // toml appends " in `key`": the key is already named in front.
+        if let Some(i) = inner.rfind(" in `") {
+            inner.truncate(i);
+        }
+        let inner = inner.trim().to_string();
         let key = if path == "." { String::new() } else { path };
         ctx.err(&key, inner)
     })?;
@@ -318,13 +352,22 @@ pub fn resolve(raw: &RawScenario, file: &str, stem: &str) -> Result<Scenario, Sc
     if !(1..=1_000_000_000).contains(&log_every) {
         return Err(c.err("run.log_every", format!("{log_every} is out of range: allowed [1, 1000000000]")));
     }
-    let run = Run { name, seed: r.seed.unwrap_or(d::SEED), dt, max_time, stop_on_detection: r.stop_on_detection.unwrap_or(true), log_every };
+    let run = Run {
+        name,
+        seed: r.seed.unwrap_or(d::SEED),
+        dt,
+        max_time,
+        stop_on_detection: r.stop_on_detection.unwrap_or(true),
+        log_every,
+    };
 
     let g = &raw.ugv;
-    let detection_range = c.range("ugv.detection_range", g.detection_range.unwrap_or(d::UGV_DETECTION_RANGE), 0.0, MAX_LEN, false)?;
+    let detection_range =
+        c.range("ugv.detection_range", g.detection_range.unwrap_or(d::UGV_DETECTION_RANGE), 0.0, MAX_LEN, false)?;
     let a = &raw.area;
     let layout = a.layout.unwrap_or(Layout::Columns);
-    let column_width = c.range("area.column_width", c.required("area.column_width", &a.column_width, "")?, 0.0, MAX_LEN, false)?;
+    let column_width =
+        c.range("area.column_width", c.required("area.column_width", &a.column_width, "")?, 0.0, MAX_LEN, false)?;
     let area = match layout {
         Layout::Columns => {
             if a.cells.is_some() {
@@ -334,13 +377,33 @@ pub fn resolve(raw: &RawScenario, file: &str, stem: &str) -> Result<Scenario, Sc
             if !(1..=1024).contains(&count) {
                 return Err(c.err("area.columns", format!("{count} is out of range: allowed [1, 1024]")));
             }
-            let height = c.range("area.height", c.required("area.height", &a.height, " (layout = \"columns\")")?, 0.0, MAX_LEN, false)?;
-            let guard_spacing = c.range("area.guard_spacing", a.guard_spacing.unwrap_or(detection_range), 0.0, 2.0 * detection_range, false)
-                .map_err(|e| ScenarioError { message: format!("{} (at most 2 x ugv.detection_range, or the fence has gaps)", e.message), ..e })?;
+            let height = c.range(
+                "area.height",
+                c.required("area.height", &a.height, " (layout = \"columns\")")?,
+                0.0,
+                MAX_LEN,
+                false,
+            )?;
+            let guard_spacing = c
+                .range(
+                    "area.guard_spacing",
+                    a.guard_spacing.unwrap_or(detection_range),
+                    0.0,
+                    2.0 * detection_range,
+                    false,
+                )
+                .map_err(|e| ScenarioError {
+                    message: format!("{} (at most 2 x ugv.detection_range, or the fence has gaps)", e.message),
+                    ..e
+                })?;
             Area { layout, count, column_width, height, guard_spacing }
         }
         Layout::Cells => {
-            for (k, v) in [("area.columns", a.columns.is_some()), ("area.height", a.height.is_some()), ("area.guard_spacing", a.guard_spacing.is_some())] {
+            for (k, v) in [
+                ("area.columns", a.columns.is_some()),
+                ("area.height", a.height.is_some()),
+                ("area.guard_spacing", a.guard_spacing.is_some()),
+            ] {
                 if v {
                     return Err(c.err(k, "only for layout = \"columns\""));
                 }
@@ -352,10 +415,14 @@ pub fn resolve(raw: &RawScenario, file: &str, stem: &str) -> Result<Scenario, Sc
             Area { layout, count, column_width, height: column_width * count as f64, guard_spacing: detection_range }
         }
     };
-    let sensing_zone = c.range("ugv.sensing_zone", g.sensing_zone.unwrap_or(d::UGV_SENSING_ZONE), 0.0, MAX_LEN, false)?;
+    let sensing_zone =
+        c.range("ugv.sensing_zone", g.sensing_zone.unwrap_or(d::UGV_SENSING_ZONE), 0.0, MAX_LEN, false)?;
     let protected_radius = g.protected_radius.unwrap_or(d::UGV_PROTECTED_RADIUS);
     if !(protected_radius > 0.0 && protected_radius < sensing_zone) {
-        return Err(c.err("ugv.protected_radius", format!("{protected_radius} is out of range: allowed (0, ugv.sensing_zone = {sensing_zone})")));
+        return Err(c.err(
+            "ugv.protected_radius",
+            format!("{protected_radius} is out of range: allowed (0, ugv.sensing_zone = {sensing_zone})"),
+        ));
     }
     let count = c.required("ugv.count", &g.count, "")?;
     if !(1..=MAX_UGVS).contains(&count) {
@@ -391,9 +458,12 @@ pub fn resolve(raw: &RawScenario, file: &str, stem: &str) -> Result<Scenario, Sc
     let usz = c.range("uav.sensing_zone", u.sensing_zone.unwrap_or(d::UAV_SENSING_ZONE), 0.0, MAX_LEN, false)?;
     let upr = u.protected_radius.unwrap_or(d::UAV_PROTECTED_RADIUS);
     if !(upr > 0.0 && upr < usz) {
-        return Err(c.err("uav.protected_radius", format!("{upr} is out of range: allowed (0, uav.sensing_zone = {usz})")));
+        return Err(
+            c.err("uav.protected_radius", format!("{upr} is out of range: allowed (0, uav.sensing_zone = {usz})"))
+        );
     }
-    let formation_spacing = c.range("uav.formation_spacing", u.formation_spacing.unwrap_or(nominal), 0.0, MAX_LEN, false)?;
+    let formation_spacing =
+        c.range("uav.formation_spacing", u.formation_spacing.unwrap_or(nominal), 0.0, MAX_LEN, false)?;
     if ucount > 1 && formation_spacing <= upr {
         return Err(c.err("uav.formation_spacing", format!("{formation_spacing} puts the formation inside the protected radius: allowed > uav.protected_radius = {upr}")));
     }
@@ -457,21 +527,46 @@ pub fn resolve(raw: &RawScenario, file: &str, stem: &str) -> Result<Scenario, Sc
     let part = s.partition().map_err(|e| c.err("area", e))?;
     let points = part.guard_points.len();
     if (s.ugv.count as usize) < points {
-        return Err(c.err("ugv.count", format!("{} UGVs for {points} guard points: allowed >= {points} (the fence would have a gap)", s.ugv.count)));
+        return Err(c.err(
+            "ugv.count",
+            format!("{} UGVs for {points} guard points: allowed >= {points} (the fence would have a gap)", s.ugv.count),
+        ));
     }
     if let Some(p) = s.target.start {
         if !part.area.contains(crate::V2::new(p[0], p[1])) {
-            return Err(c.err("target.start", format!("{p:?} is outside the area {:?}", part.area)));
+            let a = part.area;
+            return Err(c.err(
+                "target.start",
+                format!(
+                    "{p:?} is outside the area: allowed x in [{}, {}], y in [{}, {}]",
+                    a.x_min, a.x_max, a.y_min, a.y_max
+                ),
+            ));
         }
     }
     // Rejection sampling needs room: ~ one eps-disc per vehicle in half the disc area.
     let need = (s.ugv.count as f64) * s.ugv.sensing_zone * s.ugv.sensing_zone;
     if need > 0.5 * s.ugv.init_radius * s.ugv.init_radius {
-        return Err(c.err("ugv.init_radius", format!("{} m is too small to place {} UGVs farther apart than {} m: allowed >= {:.0}", s.ugv.init_radius, s.ugv.count, s.ugv.sensing_zone, (2.0 * need).sqrt())));
+        return Err(c.err(
+            "ugv.init_radius",
+            format!(
+                "{} m is too small to place {} UGVs farther apart than {} m: allowed >= {:.0}",
+                s.ugv.init_radius,
+                s.ugv.count,
+                s.ugv.sensing_zone,
+                (2.0 * need).sqrt()
+            ),
+        ));
     }
     let box_area = (s.uav.init_x[1] - s.uav.init_x[0]) * (s.uav.init_y[1] - s.uav.init_y[0]);
     if (s.uav.count as f64) * 4.0 * s.uav.sensing_zone * s.uav.sensing_zone > box_area {
-        return Err(c.err("uav.init_x", format!("the UAV box is too small to place {} UAVs farther apart than {} m", s.uav.count, s.uav.sensing_zone)));
+        return Err(c.err(
+            "uav.init_x",
+            format!(
+                "the UAV box is too small to place {} UAVs farther apart than {} m",
+                s.uav.count, s.uav.sensing_zone
+            ),
+        ));
     }
     Ok(s)
 }
@@ -486,7 +581,11 @@ impl Scenario {
                 height: self.area.height,
                 spacing: self.area.guard_spacing,
             },
-            Layout::Cells => PartitionLayout::Cells { k: self.area.count, width: self.area.column_width, detection_range: self.ugv.detection_range },
+            Layout::Cells => PartitionLayout::Cells {
+                k: self.area.count,
+                width: self.area.column_width,
+                detection_range: self.ugv.detection_range,
+            },
         };
         Partition::new(l).map_err(|e| e.0)
     }
@@ -506,7 +605,14 @@ impl Scenario {
                 stop_on_detection: Some(self.run.stop_on_detection),
                 log_every: Some(self.run.log_every),
             },
-            area: RawArea { layout: Some(self.area.layout), columns, cells, column_width: Some(self.area.column_width), height, guard_spacing },
+            area: RawArea {
+                layout: Some(self.area.layout),
+                columns,
+                cells,
+                column_width: Some(self.area.column_width),
+                height,
+                guard_spacing,
+            },
             ugv: RawUgv {
                 count: Some(self.ugv.count),
                 max_speed: Some(self.ugv.max_speed),
@@ -593,7 +699,13 @@ count = 3
 
     #[test]
     fn overrides_apply_and_bad_ones_are_named() {
-        let s = parse(PAPER, "p.toml", "p", &["comm.nav=local".into(), "run.seed=9".into(), "target.start=[1.0, 2.0]".into()]).unwrap();
+        let s = parse(
+            PAPER,
+            "p.toml",
+            "p",
+            &["comm.nav=local".into(), "run.seed=9".into(), "target.start=[1.0, 2.0]".into()],
+        )
+        .unwrap();
         assert_eq!(s.comm.nav, Nav::Local);
         assert_eq!(s.run.seed, 9);
         assert_eq!(s.target.start, Some([1.0, 2.0]));

@@ -4,7 +4,7 @@
 //! is to locate a target *in* the area); `evasive` additionally never leaves the
 //! column it starts in (it never crosses a fenced edge: the worst case for the sweep).
 
-use crate::geometry::{Rect, V2};
+use crate::geometry::{Rect, Segment, V2};
 use crate::rng::{Rng, Stream};
 
 /// How the target moves.
@@ -17,7 +17,9 @@ pub enum Motion {
     Straight,
     /// Heading random walk (`target.turn_rate` rad/sqrt(s)), reflecting.
     RandomWalk,
-    /// Runs straight away from the nearest active UAV; confined to its start column.
+    /// Runs straight away from the nearest active UAV; confined to its start column,
+    /// and it knows where the UGV sensors look: it never moves across a ray (it holds
+    /// still instead), so only the UAV sweep can find it.
     Evasive,
     /// Heads east or west for the nearest interior column edge, crosses it, goes on.
     Crossing,
@@ -113,10 +115,12 @@ impl Target {
         Target { pos, heading, bounds, rng: Rng::new(seed, Stream::Target, 1) }
     }
 
-    /// Advance by `dt` seconds. `active_uavs` are the positions of UAVs already flying.
-    /// Returns the new position.
-    pub fn step(&mut self, dt: f64, active_uavs: &[V2], p: &TargetParams) -> V2 {
+    /// Advance by `dt` seconds. `active_uavs` are the positions of UAVs already flying;
+    /// `seen(segment)` tells whether a motion segment would cross a UGV ray (only the
+    /// evasive target asks). Returns the new position.
+    pub fn step(&mut self, dt: f64, active_uavs: &[V2], p: &TargetParams, seen: impl Fn(&Segment) -> bool) -> V2 {
         let step = p.speed * dt;
+        let before = (self.pos, self.heading);
         match p.motion {
             Motion::Static => {}
             Motion::Straight | Motion::Crossing => self.advance(step),
@@ -143,6 +147,9 @@ impl Target {
                         self.heading += p.turn_rate * dt.sqrt() * self.rng.normal();
                         self.advance(step);
                     }
+                }
+                if seen(&Segment::new(before.0, self.pos)) {
+                    (self.pos, self.heading) = before;
                 }
             }
         }
@@ -175,7 +182,7 @@ mod tests {
             let uav = [V2::new(0.0, 0.0)];
             for i in 0..20000 {
                 let u: &[V2] = if i > 5000 { &uav } else { &[] };
-                let q = t.step(0.05, u, &p);
+                let q = t.step(0.05, u, &p, |_| false);
                 assert!(p.area.contains(q), "{m:?} left the area at {q:?}");
             }
         }
@@ -187,12 +194,23 @@ mod tests {
         let mut t = Target::new(V2::new(100.0, 0.0), 0.0, &p, 9);
         let col = p.columns[2];
         let start = t.pos;
-        t.step(1.0, &[V2::new(100.0, -100.0)], &p);
+        t.step(1.0, &[V2::new(100.0, -100.0)], &p, |_| false);
         assert!(t.pos.y > start.y + 4.9);
         for _ in 0..5000 {
-            let q = t.step(0.05, &[V2::new(0.0, -700.0)], &p);
+            let q = t.step(0.05, &[V2::new(0.0, -700.0)], &p, |_| false);
             assert!(q.x > col.x_min && q.x < col.x_max && q.y > col.y_min && q.y < col.y_max);
         }
+    }
+
+    #[test]
+    fn evasive_holds_still_rather_than_cross_a_ray() {
+        let p = params(Motion::Evasive);
+        let mut t = Target::new(V2::new(100.0, 0.0), 0.0, &p, 9);
+        let start = t.pos;
+        for _ in 0..100 {
+            t.step(0.05, &[V2::new(100.0, -100.0)], &p, |s| s.b.y > 2.0);
+        }
+        assert!(t.pos.y <= 2.0 && t.pos.y > start.y);
     }
 
     #[test]
@@ -200,10 +218,10 @@ mod tests {
         let p = params(Motion::Crossing);
         let mut t = Target::new(V2::new(-300.0, 0.0), 0.0, &p, 1);
         let x0 = t.pos.x;
-        t.step(1.0, &[], &p);
+        t.step(1.0, &[], &p, |_| false);
         assert!(t.pos.x < x0, "the nearest interior edge of x = -300 is x = -375, to the west");
         let mut t = Target::new(V2::new(-100.0, 0.0), 0.0, &p, 1);
-        t.step(1.0, &[], &p);
+        t.step(1.0, &[], &p, |_| false);
         assert!(t.pos.x > -100.0); // x = 0 is nearest
     }
 }

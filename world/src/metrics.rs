@@ -1,0 +1,125 @@
+//! Mission metrics (DESIGN 2.6, 5): go time, assignment, separation and breaches,
+//! distance travelled, sweep times, coverage, detection.
+
+use cordon_core::frame::{Globals, Goals, Kind, Vehicle};
+use cordon_core::init::InitialState;
+use cordon_core::model::Model;
+use cordon_core::switching::Phase;
+use cordon_core::V2;
+
+/// The first detection of the target.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Detection {
+    pub by: Kind,
+    pub agent: usize,
+    pub time_s: f64,
+    pub tick: u64,
+    pub position: V2,
+    /// 0-based column index, None outside the area.
+    pub column: Option<usize>,
+}
+
+/// Everything the summary reports, accumulated by the world.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Metrics {
+    initial_ugv: Vec<V2>,
+    pub assignment_total_m: Option<f64>,
+    pub go_time_lower_bound_s: Option<f64>,
+    pub go_time_s: Option<f64>,
+    /// (start, end) time of each column's sweep, s.
+    pub column_times: Vec<(Option<f64>, Option<f64>)>,
+    pub sweep_end_time_s: Option<f64>,
+    pub columns_swept: u32,
+    /// Minimum pairwise UGV distance of the latest observed tick, and over the run.
+    pub current_min_sep_m: f64,
+    pub min_ugv_separation_m: f64,
+    /// Times a UGV pair went from r >= R to r < R (the shell was breached).
+    pub shell_breaches: u64,
+    breached: Vec<bool>,
+    pub ugv_distance_m: f64,
+    pub uav_distance_m: f64,
+    pub coverage: Vec<f64>,
+    pub detection: Option<Detection>,
+    pub ticks: u64,
+    last_phase: Phase,
+}
+
+impl Metrics {
+    pub fn new(model: &Model, init: &InitialState) -> Self {
+        let n = init.ugv_pos.len();
+        Metrics {
+            initial_ugv: init.ugv_pos.clone(),
+            assignment_total_m: None,
+            go_time_lower_bound_s: None,
+            go_time_s: None,
+            column_times: vec![(None, None); model.partition.columns.len()],
+            sweep_end_time_s: None,
+            columns_swept: 0,
+            current_min_sep_m: f64::INFINITY,
+            min_ugv_separation_m: f64::INFINITY,
+            shell_breaches: 0,
+            breached: vec![false; n * n.saturating_sub(1) / 2],
+            ugv_distance_m: 0.0,
+            uav_distance_m: 0.0,
+            coverage: vec![0.0; model.partition.columns.len()],
+            detection: None,
+            ticks: 0,
+            last_phase: Phase::Assign,
+        }
+    }
+
+    /// Assignment total and the go-time lower bound (farthest assigned distance / max speed).
+    pub fn set_assignment(&mut self, goals: &Goals, model: &Model) {
+        let d: Vec<f64> = self.initial_ugv.iter().zip(&goals.points).map(|(a, b)| (a - b).norm()).collect();
+        self.assignment_total_m = Some(d.iter().sum());
+        self.go_time_lower_bound_s = Some(d.iter().copied().fold(0.0, f64::max) / model.scenario.ugv.max_speed);
+    }
+
+    /// Called with tick t's globals and UGV states before integrating.
+    pub fn observe(&mut self, _tick: u64, t: f64, g: &Globals, ugvs: &[Vehicle], model: &Model) {
+        let r = model.scenario.ugv.protected_radius;
+        let mut min2 = f64::INFINITY;
+        let mut k = 0;
+        for i in 0..ugvs.len() {
+            for j in (i + 1)..ugvs.len() {
+                let d2 = (ugvs[i].pos - ugvs[j].pos).norm_squared();
+                min2 = min2.min(d2);
+                let inside = d2 < r * r;
+                if inside && !self.breached[k] {
+                    self.shell_breaches += 1;
+                }
+                self.breached[k] = inside;
+                k += 1;
+            }
+        }
+        self.current_min_sep_m = min2.sqrt();
+        self.min_ugv_separation_m = self.min_ugv_separation_m.min(self.current_min_sep_m);
+        if g.phase != self.last_phase {
+            if let Phase::Sweep(k) = self.last_phase {
+                self.column_times[(k - 1) as usize].1 = Some(t);
+                self.columns_swept += 1;
+            }
+            match g.phase {
+                Phase::Sweep(k) => {
+                    if k == 1 {
+                        self.go_time_s = Some(t);
+                    }
+                    if let Some(c) = self.column_times.get_mut((k - 1) as usize) {
+                        c.0 = Some(t);
+                    }
+                }
+                Phase::Done => self.sweep_end_time_s = Some(t),
+                _ => {}
+            }
+            self.last_phase = g.phase;
+        }
+    }
+
+    /// Called after integrating with the new states.
+    pub fn after_step(&mut self, ugvs: &[Vehicle], uavs: &[Vehicle], dt: f64) {
+        self.ugv_distance_m += ugvs.iter().filter(|v| v.alive).map(|v| v.vel.norm() * dt).sum::<f64>();
+        if self.last_phase.uavs_active() {
+            self.uav_distance_m += uavs.iter().filter(|v| v.alive).map(|v| v.vel.norm() * dt).sum::<f64>();
+        }
+    }
+}

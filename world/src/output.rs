@@ -1,0 +1,192 @@
+//! The run directory (DESIGN 5): `resolved.toml`, `summary.json`, `mission.csv`,
+//! `agents.csv`. Floats are written in shortest round-trip form (Rust's `{}`), so a
+//! reader can recompute phi_g exactly.
+
+use crate::metrics::Metrics;
+use cordon_core::frame::{Frame, Globals, Goals, Kind};
+use cordon_core::model::Model;
+use serde::Serialize;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+pub const MISSION_HEADER: &str = "tick,t,phase,column,phi_g,gamma,log_beta,min_ugv_sep_m";
+pub const AGENTS_HEADER: &str = "tick,t,id,kind,x,y,vx,vy,goal_x,goal_y";
+
+/// Writes `mission.csv` and `agents.csv` as the run goes.
+pub struct CsvLog {
+    mission: BufWriter<File>,
+    agents: BufWriter<File>,
+    every: u64,
+}
+
+fn io(path: &Path, e: std::io::Error) -> String {
+    format!("{}: {e}", path.display())
+}
+
+impl CsvLog {
+    pub fn create(dir: &Path, every: u64) -> Result<Self, String> {
+        let mp = dir.join("mission.csv");
+        let ap = dir.join("agents.csv");
+        let mut mission = BufWriter::new(File::create(&mp).map_err(|e| io(&mp, e))?);
+        let mut agents = BufWriter::new(File::create(&ap).map_err(|e| io(&ap, e))?);
+        writeln!(mission, "{MISSION_HEADER}").map_err(|e| io(&mp, e))?;
+        writeln!(agents, "{AGENTS_HEADER}").map_err(|e| io(&ap, e))?;
+        Ok(CsvLog { mission, agents, every: every.max(1) })
+    }
+
+    /// Rows of tick t (only every `log_every`-th tick): frame(t), globals(t), the goals.
+    pub fn record(&mut self, f: &Frame, g: &Globals, goals: &Goals, min_sep: f64) -> Result<(), String> {
+        if !f.tick.is_multiple_of(self.every) {
+            return Ok(());
+        }
+        let e = |e: std::io::Error| format!("writing the CSV log: {e}");
+        writeln!(
+            self.mission,
+            "{},{},{},{},{},{},{},{}",
+            f.tick,
+            f.t,
+            g.phase.name(),
+            g.phase.column(),
+            g.phi_g,
+            g.gamma,
+            g.log_beta,
+            min_sep
+        )
+        .map_err(e)?;
+        for (id, v) in f.ugvs.iter().enumerate() {
+            let goal = goals.points.get(id).copied().unwrap_or(v.pos);
+            writeln!(
+                self.agents,
+                "{},{},{},ugv,{},{},{},{},{},{}",
+                f.tick, f.t, id, v.pos.x, v.pos.y, v.vel.x, v.vel.y, goal.x, goal.y
+            )
+            .map_err(e)?;
+        }
+        for (id, v) in f.uavs.iter().enumerate() {
+            writeln!(self.agents, "{},{},{},uav,{},{},{},{},,", f.tick, f.t, id, v.pos.x, v.pos.y, v.vel.x, v.vel.y)
+                .map_err(e)?;
+        }
+        Ok(())
+    }
+
+    pub fn finish(mut self) -> Result<(), String> {
+        self.mission.flush().map_err(|e| format!("mission.csv: {e}"))?;
+        self.agents.flush().map_err(|e| format!("agents.csv: {e}"))
+    }
+}
+
+#[derive(Debug, Serialize)]
+pub struct TargetSummary {
+    pub motion: String,
+    pub detected: bool,
+    pub by: Option<String>,
+    pub agent: Option<usize>,
+    pub time_s: Option<f64>,
+    pub position: Option<[f64; 2]>,
+    /// 1-based column.
+    pub column: Option<usize>,
+}
+
+#[derive(Debug, Serialize)]
+pub struct Latency {
+    pub p50: f64,
+    pub p99: f64,
+    pub max: f64,
+}
+
+/// `summary.json` (DESIGN 5).
+#[derive(Debug, Serialize)]
+pub struct Summary {
+    pub scenario: String,
+    pub seed: u64,
+    pub mode: String,
+    pub guard_points: usize,
+    pub ugv_count: usize,
+    pub uav_count: usize,
+    pub assignment_total_m: Option<f64>,
+    pub go_time_s: Option<f64>,
+    pub go_time_lower_bound_s: Option<f64>,
+    pub sweep_end_time_s: Option<f64>,
+    pub columns_swept: u32,
+    /// Sweep time of each column, s (null if not swept to its end).
+    pub column_sweep_s: Vec<Option<f64>>,
+    pub coverage: Vec<f64>,
+    pub min_ugv_separation_m: f64,
+    pub shell_breaches: u64,
+    pub ugv_distance_m: f64,
+    pub uav_distance_m: f64,
+    pub target: TargetSummary,
+    pub ticks: u64,
+    pub wall_time_s: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub processes: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tick_latency_us: Option<Latency>,
+}
+
+impl Summary {
+    pub fn new(model: &Model, m: &Metrics, mode: &str, wall_time_s: f64) -> Self {
+        let s = &model.scenario;
+        let d = m.detection.as_ref();
+        Summary {
+            scenario: s.run.name.clone(),
+            seed: s.run.seed,
+            mode: mode.to_string(),
+            guard_points: model.partition.guard_points.len(),
+            ugv_count: model.n_ugv(),
+            uav_count: model.n_uav(),
+            assignment_total_m: m.assignment_total_m,
+            go_time_s: m.go_time_s,
+            go_time_lower_bound_s: m.go_time_lower_bound_s,
+            sweep_end_time_s: m.sweep_end_time_s,
+            columns_swept: m.columns_swept,
+            column_sweep_s: m.column_times.iter().map(|(a, b)| a.zip(*b).map(|(a, b)| b - a)).collect(),
+            coverage: m.coverage.clone(),
+            min_ugv_separation_m: m.min_ugv_separation_m,
+            shell_breaches: m.shell_breaches,
+            ugv_distance_m: m.ugv_distance_m,
+            uav_distance_m: m.uav_distance_m,
+            target: TargetSummary {
+                motion: serde_json::to_value(s.target.motion)
+                    .ok()
+                    .and_then(|v| v.as_str().map(String::from))
+                    .unwrap_or_default(),
+                detected: d.is_some(),
+                by: d.map(|d| d.by.name().to_string()),
+                agent: d.map(|d| d.agent),
+                time_s: d.map(|d| d.time_s),
+                position: d.map(|d| [d.position.x, d.position.y]),
+                column: d.and_then(|d| d.column.map(|c| c + 1)),
+            },
+            ticks: m.ticks,
+            wall_time_s,
+            processes: None,
+            tick_latency_us: None,
+        }
+    }
+
+    pub fn write(&self, dir: &Path) -> Result<PathBuf, String> {
+        let p = dir.join("summary.json");
+        let text = serde_json::to_string_pretty(self).map_err(|e| format!("summary.json: {e}"))?;
+        write_atomic(&p, text.as_bytes())?;
+        Ok(p)
+    }
+}
+
+/// Write a file through a temporary sibling and a rename: never a half-written file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, bytes).map_err(|e| io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| io(path, e))
+}
+
+/// `resolved.toml`: the complete effective scenario.
+pub fn write_resolved(dir: &Path, model: &Model) -> Result<(), String> {
+    write_atomic(&dir.join("resolved.toml"), model.scenario.to_toml().as_bytes())
+}
+
+/// Kind names as written in agents.csv.
+pub fn kind_name(k: Kind) -> &'static str {
+    k.name()
+}
