@@ -1,7 +1,7 @@
 //! `cordon`: run the switched UGV–UAV search (see `cordon --help`).
 
 use clap::{Parser, Subcommand};
-use cordon_cli::{inproc, load};
+use cordon_runner::{inproc, load};
 use cordon_core::model::Model;
 use cordon_world::output::{write_resolved, CsvLog, Summary};
 use std::path::{Path, PathBuf};
@@ -109,7 +109,7 @@ fn run(path: &Path, seed: Option<u64>, out: Option<PathBuf>, inproc: bool, set: 
     write_resolved(&dir, &model).map_err(Failure::Run)?;
     let mut log = CsvLog::create(&dir, s.run.log_every).map_err(Failure::Run)?;
     let start = Instant::now();
-    let world = inproc::run(&model, Some(&mut log), |_| {}).map_err(Failure::Run)?;
+    let world = inproc::run(&model, &mut [&mut log], |_| {}).map_err(Failure::Run)?;
     log.finish().map_err(Failure::Run)?;
     let summary = Summary::new(&model, &world.metrics, "inproc", start.elapsed().as_secs_f64());
     summary.write(&dir).map_err(Failure::Run)?;
@@ -191,7 +191,7 @@ fn bench_mission(path: &Path, seeds: &str, set: Vec<String>) -> Result<(), Failu
     let start = Instant::now();
     for m in &models {
         let t0 = Instant::now();
-        let w = inproc::run(m, None, |_| {}).map_err(Failure::Run)?;
+        let w = inproc::run(m, &mut [], |_| {}).map_err(Failure::Run)?;
         ticks += w.tick();
         rows.push((m.scenario.run.seed, w.tick(), t0.elapsed().as_secs_f64()));
     }

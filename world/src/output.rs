@@ -13,6 +13,24 @@ use std::path::{Path, PathBuf};
 pub const MISSION_HEADER: &str = "tick,t,phase,column,phi_g,gamma,log_beta,min_ugv_sep_m";
 pub const AGENTS_HEADER: &str = "tick,t,id,kind,x,y,vx,vy,goal_x,goal_y";
 
+/// One tick as the recorders see it: frame(t), globals(t), the goals in force, and what
+/// the world measured on that tick.
+#[derive(Debug, Clone, Copy)]
+pub struct TickView<'a> {
+    pub frame: &'a Frame,
+    pub globals: &'a Globals,
+    pub goals: &'a Goals,
+    /// Minimum pairwise UGV distance of frame(t), m.
+    pub min_sep_m: f64,
+    /// Target position at t (known to the world only), m.
+    pub target: cordon_core::V2,
+}
+
+/// Something that keeps ticks as the run goes (CSV log, run.bin).
+pub trait Recorder {
+    fn record(&mut self, v: &TickView) -> Result<(), String>;
+}
+
 /// Writes `mission.csv` and `agents.csv` as the run goes.
 pub struct CsvLog {
     mission: BufWriter<File>,
@@ -36,7 +54,7 @@ impl CsvLog {
     }
 
     /// Rows of tick t (only every `log_every`-th tick): frame(t), globals(t), the goals.
-    pub fn record(&mut self, f: &Frame, g: &Globals, goals: &Goals, min_sep: f64) -> Result<(), String> {
+    pub fn rows(&mut self, f: &Frame, g: &Globals, goals: &Goals, min_sep: f64) -> Result<(), String> {
         if !f.tick.is_multiple_of(self.every) {
             return Ok(());
         }
@@ -70,9 +88,15 @@ impl CsvLog {
         Ok(())
     }
 
-    pub fn finish(mut self) -> Result<(), String> {
+    pub fn finish(&mut self) -> Result<(), String> {
         self.mission.flush().map_err(|e| format!("mission.csv: {e}"))?;
         self.agents.flush().map_err(|e| format!("agents.csv: {e}"))
+    }
+}
+
+impl Recorder for CsvLog {
+    fn record(&mut self, v: &TickView) -> Result<(), String> {
+        self.rows(v.frame, v.globals, v.goals, v.min_sep_m)
     }
 }
 

@@ -12,12 +12,12 @@ use cordon_coordinator::Coordinator;
 use cordon_core::frame::Kind;
 use cordon_core::init::initial_state;
 use cordon_core::model::Model;
-use cordon_world::output::CsvLog;
+use cordon_world::output::{Recorder, TickView};
 use cordon_world::{Controls, World};
 
-/// Fly one whole mission in this process. Rows go to `log` when given.
+/// Fly one whole mission in this process; every tick goes to each recorder.
 /// Returns the final world (its `metrics` hold the summary's numbers).
-pub fn run(model: &Model, mut log: Option<&mut CsvLog>, mut on_tick: impl FnMut(u64)) -> Result<World, String> {
+pub fn run(model: &Model, recorders: &mut [&mut dyn Recorder], mut on_tick: impl FnMut(u64)) -> Result<World, String> {
     let init = initial_state(&model.scenario)?;
     let mut world = World::new(model, &init);
     let mut coordinator = Coordinator::new(model);
@@ -37,9 +37,11 @@ pub fn run(model: &Model, mut log: Option<&mut CsvLog>, mut on_tick: impl FnMut(
             let g = a.needs_globals().then_some(&globals);
             controls.uav[i] = a.step(&frame, g, cordon_core::V2::zeros());
         }
+        let target = world.target_pos();
         let done = world.step(&globals, &controls);
-        if let Some(l) = log.as_deref_mut() {
-            l.record(&frame, &globals, world.goals(), world.metrics.current_min_sep_m)?;
+        let view = TickView { frame: &frame, globals: &globals, goals: world.goals(), min_sep_m: world.metrics.current_min_sep_m, target };
+        for r in recorders.iter_mut() {
+            r.record(&view)?;
         }
         on_tick(frame.tick);
         if done {
