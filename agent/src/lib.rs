@@ -5,12 +5,16 @@
 //! the same tick. The `cordon-agent` process and the in-process runner both call
 //! [`Agent::step`]; there is no second copy of the math.
 
-use cordon_core::flocking::{guidance, uav_accel};
+pub mod perception;
+
+use cordon_core::flocking::{guidance, uav_accel, Formation};
 use cordon_core::frame::{Frame, Globals, Kind};
 use cordon_core::model::Model;
 use cordon_core::navigation::{neighbour_terms, ugv_velocity, NavMode, NavTerms};
 use cordon_core::switching::mean;
 use cordon_core::V2;
+
+use perception::Perception;
 
 /// One vehicle's controller.
 #[derive(Debug, Clone)]
@@ -18,11 +22,17 @@ pub struct Agent {
     pub kind: Kind,
     pub id: usize,
     model: Model,
+    perception: Perception,
 }
 
 impl Agent {
     pub fn new(model: &Model, kind: Kind, id: usize) -> Self {
-        Agent { kind, id, model: model.clone() }
+        let bus_id = match kind {
+            Kind::Ugv => id,
+            Kind::Uav => model.n_ugv() + id,
+        } as u32;
+        let perception = Perception::new(&model.scenario.comm, model.scenario.run.seed, bus_id);
+        Agent { kind, id, model: model.clone(), perception }
     }
 
     /// Whether this agent needs the coordinator's globals of the tick before it can act.
@@ -40,13 +50,14 @@ impl Agent {
         }
     }
 
-    fn ugv(&self, frame: &Frame, globals: Option<&Globals>, goal: V2) -> V2 {
+    fn ugv(&mut self, frame: &Frame, globals: Option<&Globals>, goal: V2) -> V2 {
+        let seen = self.perception.perceive(self.id, &frame.ugvs);
         let m = &self.model;
         let me = frame.ugvs[self.id];
         if !me.alive {
             return V2::zeros();
         }
-        let others = frame.ugvs.iter().enumerate().map(|(j, v)| (j, v.pos));
+        let others = seen.iter().enumerate().filter(|(_, s)| s.visible).map(|(j, s)| (j, s.pos));
         let nb = neighbour_terms(self.id, me.pos, others, &m.ugv_nav.shell, m.ugv_nav.length_unit);
         let global = match (m.nav_mode, globals) {
             (NavMode::Central, Some(g)) => Some(NavTerms { gamma: g.gamma, log_beta: g.log_beta, breaches: 0 }),
@@ -55,7 +66,8 @@ impl Agent {
         ugv_velocity(me.pos, goal, &nb, global.as_ref(), &m.ugv_nav, m.scenario.ugv.max_speed)
     }
 
-    fn uav(&self, frame: &Frame, globals: Option<&Globals>) -> V2 {
+    fn uav(&mut self, frame: &Frame, globals: Option<&Globals>) -> V2 {
+        let seen = self.perception.perceive(self.id, &frame.uavs);
         let m = &self.model;
         let (phase, global) = match (m.nav_mode, globals) {
             (NavMode::Central, Some(g)) => {
@@ -68,11 +80,21 @@ impl Agent {
         }
         let sweep = m.switching.sweep(phase).or(m.switching.columns.last());
         let Some(sweep) = sweep else { return V2::zeros() };
-        let pos: Vec<V2> = frame.uavs.iter().map(|v| v.pos).collect();
-        let vel: Vec<V2> = frame.uavs.iter().map(|v| v.vel).collect();
-        let l = guidance(sweep.centre_x, sweep.direction, mean(pos.iter().copied()).x, &m.uav);
+        let pos: Vec<V2> = seen.iter().map(|s| s.pos).collect();
+        let vel: Vec<V2> = seen.iter().map(|s| s.vel).collect();
+        let mean_x = mean(seen.iter().filter(|s| s.visible).map(|s| s.pos)).x;
+        let l = guidance(sweep.centre_x, sweep.direction, mean_x, &m.uav);
         let lu = m.uav.nav.length_unit;
-        let nb = neighbour_terms(self.id, pos[self.id], pos.iter().copied().enumerate(), &m.uav.nav.shell, lu);
-        uav_accel(self.id, &pos, &vel, &m.formation, &nb, global.as_ref(), l, &m.uav)
+        let visible = seen.iter().enumerate().filter(|(_, s)| s.visible).map(|(j, s)| (j, s.pos));
+        let nb = neighbour_terms(self.id, pos[self.id], visible, &m.uav.nav.shell, lu);
+        // Formation edges to vehicles this agent cannot see drop out of its terms.
+        let formation = if self.perception.is_perfect() {
+            std::borrow::Cow::Borrowed(&m.formation)
+        } else {
+            let edges =
+                m.formation.edges.iter().copied().filter(|&(a, b, _)| seen[a].visible && seen[b].visible).collect();
+            std::borrow::Cow::Owned(Formation { edges })
+        };
+        uav_accel(self.id, &pos, &vel, &formation, &nb, global.as_ref(), l, &m.uav)
     }
 }

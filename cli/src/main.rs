@@ -1,8 +1,8 @@
 //! `cordon`: run the switched UGV–UAV search (see `cordon --help`).
 
 use clap::{Parser, Subcommand};
-use cordon_runner::{inproc, load};
 use cordon_core::model::Model;
+use cordon_runner::{inproc, launch, load};
 use cordon_world::output::{write_resolved, CsvLog, Summary};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -30,9 +30,28 @@ enum Cmd {
         /// Run world, coordinator and agents in this one process.
         #[arg(long)]
         inproc: bool,
+        /// Multi-process wake-up strategy: futex (fast) or events (iceoryx2 events, naive).
+        #[arg(long, default_value = "futex")]
+        strategy: String,
         /// Override a scenario key: section.key=value (TOML value syntax). Repeatable.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+    },
+    /// Many seeds in process on every core: per-seed rows (CSV), aggregate (JSON) and a
+    /// markdown table on stdout.
+    Sweep {
+        scenario: PathBuf,
+        /// Seeds, inclusive: A..B.
+        #[arg(long, default_value = "1..20")]
+        seeds: String,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Worker threads [default: every core].
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Output directory [default: runs/sweep-<name>/].
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Benchmarks (release build): `mission` flies whole missions in process.
     Bench {
@@ -42,8 +61,14 @@ enum Cmd {
     /// Validate a scenario and print its derived layout.
     Check {
         scenario: PathBuf,
+        /// RNG seed (overrides run.seed).
+        #[arg(long)]
+        seed: Option<u64>,
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Also write the complete effective scenario (every default filled in) here.
+        #[arg(long, value_name = "FILE")]
+        resolved: Option<PathBuf>,
     },
 }
 
@@ -74,8 +99,9 @@ fn main() -> ExitCode {
         .init();
     let cli = Cli::parse();
     let r = match cli.cmd {
-        Cmd::Run { scenario, seed, out, inproc, set } => run(&scenario, seed, out, inproc, set),
-        Cmd::Check { scenario, set } => check(&scenario, &set),
+        Cmd::Run { scenario, seed, out, inproc, strategy, set } => run(&scenario, seed, out, inproc, &strategy, set),
+        Cmd::Check { scenario, seed, set, resolved } => check(&scenario, seed, &set, resolved.as_deref()),
+        Cmd::Sweep { scenario, seeds, set, jobs, out } => sweep(&scenario, &seeds, set, jobs, out),
         Cmd::Bench { what: BenchCmd::Mission { scenario, seeds, set } } => bench_mission(&scenario, &seeds, set),
     };
     match r {
@@ -98,13 +124,20 @@ fn model(path: &Path, seed: Option<u64>, mut set: Vec<String>) -> Result<Model, 
     load::load(path, &set).map_err(|e| Failure::Input(e.to_string()))
 }
 
-fn run(path: &Path, seed: Option<u64>, out: Option<PathBuf>, inproc: bool, set: Vec<String>) -> Result<(), Failure> {
+fn run(
+    path: &Path,
+    seed: Option<u64>,
+    out: Option<PathBuf>,
+    inproc: bool,
+    strategy: &str,
+    set: Vec<String>,
+) -> Result<(), Failure> {
     let model = model(path, seed, set)?;
-    if !inproc {
-        return Err(Failure::Input("multi-process runs are not built yet: pass --inproc".into()));
-    }
     let s = &model.scenario;
     let dir = out.unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-s{}", s.run.name, s.run.seed)));
+    if !inproc {
+        return run_multiprocess(&model, &dir, strategy);
+    }
     std::fs::create_dir_all(&dir).map_err(|e| Failure::Run(format!("{}: {e}", dir.display())))?;
     write_resolved(&dir, &model).map_err(Failure::Run)?;
     let mut log = CsvLog::create(&dir, s.run.log_every).map_err(Failure::Run)?;
@@ -114,6 +147,42 @@ fn run(path: &Path, seed: Option<u64>, out: Option<PathBuf>, inproc: bool, set: 
     let summary = Summary::new(&model, &world.metrics, "inproc", start.elapsed().as_secs_f64());
     summary.write(&dir).map_err(Failure::Run)?;
     println!("{}", one_line(&summary, &dir));
+    Ok(())
+}
+
+fn run_multiprocess(model: &Model, dir: &Path, strategy: &str) -> Result<(), Failure> {
+    let strategy = strategy.parse().map_err(|e: cordon_bus::BusError| Failure::Input(format!("--strategy: {e}")))?;
+    let bin_dir = std::env::current_exe()
+        .ok()
+        .and_then(|p| p.parent().map(Path::to_path_buf))
+        .ok_or_else(|| Failure::Run("cannot locate the cordon binaries".into()))?;
+    let opts = launch::LaunchOpts {
+        bin_dir,
+        out: dir.to_path_buf(),
+        run_id: launch::default_run_id(model),
+        strategy,
+        grace: std::time::Duration::from_secs(2),
+    };
+    launch::launch(model, &opts).map_err(Failure::Run)?;
+    let text =
+        std::fs::read_to_string(dir.join("summary.json")).map_err(|e| Failure::Run(format!("summary.json: {e}")))?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| Failure::Run(format!("summary.json: {e}")))?;
+    println!(
+        "{}-s{}: {} processes, tick latency p50 {:.0} us p99 {:.0} us; go {}, {} columns swept, target {}; wrote {}",
+        model.scenario.run.name,
+        model.scenario.run.seed,
+        v["processes"],
+        v["tick_latency_us"]["p50"].as_f64().unwrap_or(f64::NAN),
+        v["tick_latency_us"]["p99"].as_f64().unwrap_or(f64::NAN),
+        opt(v["go_time_s"].as_f64()),
+        v["columns_swept"],
+        if v["target"]["detected"].as_bool() == Some(true) {
+            format!("found by {}", v["target"]["by"])
+        } else {
+            "not found".into()
+        },
+        dir.display()
+    );
     Ok(())
 }
 
@@ -141,8 +210,11 @@ fn one_line(s: &Summary, dir: &Path) -> String {
     )
 }
 
-fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
-    let m = model(path, None, set.to_vec())?;
+fn check(path: &Path, seed: Option<u64>, set: &[String], resolved: Option<&Path>) -> Result<(), Failure> {
+    let m = model(path, seed, set.to_vec())?;
+    if let Some(r) = resolved {
+        cordon_world::output::write_atomic(r, m.scenario.to_toml().as_bytes()).map_err(Failure::Run)?;
+    }
     let s = &m.scenario;
     let p = &m.partition;
     let points = p.guard_points.len();
@@ -165,6 +237,7 @@ fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
         s.uav.formation_spacing
     );
     println!("  nav             {:?}, assignment {:?}", s.comm.nav, s.ugv.assignment);
+    println!("  run dir         runs/{}-s{}", s.run.name, s.run.seed);
     Ok(())
 }
 
@@ -206,6 +279,52 @@ fn bench_mission(path: &Path, seeds: &str, set: Vec<String>) -> Result<(), Failu
         rows.len(),
         ticks as f64 / wall,
         wall * 1e3 / rows.len() as f64
+    );
+    Ok(())
+}
+
+fn progress_bar(len: u64, what: &str) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let pb = indicatif::ProgressBar::new(len);
+    let style = indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} {elapsed}<{eta}")
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
+    pb.set_style(style.progress_chars("=> "));
+    pb.set_message(what.to_string());
+    pb
+}
+
+fn sweep(path: &Path, seeds: &str, set: Vec<String>, jobs: Option<usize>, out: Option<PathBuf>) -> Result<(), Failure> {
+    use cordon_runner::sweep as sw;
+    let range = parse_seeds(seeds)?;
+    let m = model(path, None, set)?;
+    let seeds: Vec<u64> = range.collect();
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let dir = out.unwrap_or_else(|| PathBuf::from("runs").join(format!("sweep-{}", m.scenario.run.name)));
+    std::fs::create_dir_all(&dir).map_err(|e| Failure::Run(format!("{}: {e}", dir.display())))?;
+    let pb = progress_bar(seeds.len() as u64, "seeds");
+    let start = Instant::now();
+    let rows = sw::run(&m, &seeds, jobs, &|n| pb.set_position(n as u64)).map_err(Failure::Run)?;
+    pb.finish_and_clear();
+    let mut csv = String::from(sw::CSV_HEADER);
+    csv.push('\n');
+    for r in &rows {
+        csv.push_str(&r.csv());
+        csv.push('\n');
+    }
+    cordon_world::output::write_atomic(&dir.join("seeds.csv"), csv.as_bytes()).map_err(Failure::Run)?;
+    let agg = sw::aggregate(&rows);
+    let json = serde_json::to_string_pretty(&agg).map_err(|e| Failure::Run(e.to_string()))?;
+    cordon_world::output::write_atomic(&dir.join("aggregate.json"), json.as_bytes()).map_err(Failure::Run)?;
+    let (head, row) = sw::markdown(&m.scenario.run.name, &agg);
+    println!("{head}\n{row}");
+    eprintln!(
+        "{} seeds on {jobs} threads in {:.2} s; wrote {}/seeds.csv and aggregate.json",
+        rows.len(),
+        start.elapsed().as_secs_f64(),
+        dir.display()
     );
     Ok(())
 }

@@ -39,7 +39,13 @@ pub fn run(model: &Model, recorders: &mut [&mut dyn Recorder], mut on_tick: impl
         }
         let target = world.target_pos();
         let done = world.step(&globals, &controls);
-        let view = TickView { frame: &frame, globals: &globals, goals: world.goals(), min_sep_m: world.metrics.current_min_sep_m, target };
+        let view = TickView {
+            frame: &frame,
+            globals: &globals,
+            goals: world.goals(),
+            min_sep_m: world.metrics.current_min_sep_m,
+            target,
+        };
         for r in recorders.iter_mut() {
             r.record(&view)?;
         }

@@ -1,0 +1,250 @@
+//! An agent's side of the lockstep.
+
+use std::cell::Cell;
+use std::time::Instant;
+
+use iceoryx2::node::Node;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::prelude::ipc;
+
+use crate::domain::create_node;
+use crate::error::BusError;
+use crate::frame::{FrameReader, FrameView};
+use crate::futex::TickPage;
+use crate::goals::{Goals, GoalsReader};
+use crate::lifecycle::Announcer;
+use crate::limits::EVENT_CONTROL;
+use crate::names::{Role, Topic};
+use crate::services::{self, ControlPublisher, GlobalsSubscriber};
+use crate::spec::{BusSpec, WakeStrategy};
+use crate::wait::bounded;
+use crate::wire::{Control, Globals, STATE_READY};
+
+/// One per port, created once and never moved in a hot path: its size does not matter.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug)]
+enum Wake {
+    Events {
+        frames: Listener<ipc::Service>,
+        globals: Listener<ipc::Service>,
+        world: Notifier<ipc::Service>,
+    },
+    Futex {
+        page: TickPage,
+        /// Core slot when pinning (the page has more than one core).
+        core: Option<u32>,
+    },
+}
+
+impl Wake {
+    /// Loads the word this agent will sleep on while waiting for `global`
+    /// (frame_seq or globals_seq). A pinned agent that does not currently lead
+    /// its core sleeps on the core's word instead; `on_core` remembers which.
+    fn token(&self, id: u32, on_core: &Cell<bool>, global: impl Fn(&TickPage) -> u32) -> u32 {
+        match self {
+            Wake::Futex { page, core: Some(c) } if page.leader(*c) != id => {
+                on_core.set(true);
+                page.core_seq(*c)
+            }
+            Wake::Futex { page, .. } => {
+                on_core.set(false);
+                global(page)
+            }
+            Wake::Events { .. } => 0,
+        }
+    }
+
+    /// Leader: new data was seen, wake the core's followers.
+    fn fan_out(&self, id: u32) {
+        if let Wake::Futex { page, core: Some(c) } = self {
+            if page.leader(*c) == id {
+                page.bump_core(*c);
+            }
+        }
+    }
+}
+
+/// The port of agent `id`: reads frames, globals and goals, publishes its control.
+#[derive(Debug)]
+pub struct AgentPort {
+    spec: BusSpec,
+    id: u32,
+    frames: FrameReader,
+    globals: GlobalsSubscriber,
+    goals: GoalsReader,
+    control: ControlPublisher,
+    wake: Wake,
+    announcer: Announcer,
+    _node: Node<ipc::Service>,
+}
+
+impl AgentPort {
+    /// Creates the node and ports of agent `id` (`0..n_ugv+n_uav`).
+    pub fn new(spec: &BusSpec, id: u32) -> Result<Self, BusError> {
+        spec.limits.check_agent_id(id)?;
+        let node = create_node(&spec.run, Role::Agent(id))?;
+        let wake = match spec.strategy {
+            WakeStrategy::Events => Wake::Events {
+                frames: services::listener(&node, spec, Topic::FrameEvent)?,
+                globals: services::listener(&node, spec, Topic::GlobalsEvent)?,
+                world: services::notifier(&node, spec, Topic::WorldEvent, EVENT_CONTROL)?,
+            },
+            WakeStrategy::Futex => {
+                let page = spec.open_tick_page()?;
+                let n_cores = page.n_cores();
+                let core = (n_cores > 1).then_some(id % n_cores);
+                if let Some(c) = core {
+                    crate::pinning::pin_to(page.cpu_of(c));
+                }
+                Wake::Futex { page, core }
+            }
+        };
+        Ok(AgentPort {
+            frames: FrameReader::new(services::frame_subscriber(&node, spec)?),
+            globals: services::globals_subscriber(&node, spec)?,
+            goals: GoalsReader::new(services::goals_subscriber(&node, spec)?),
+            control: services::control_publisher(&node, spec)?,
+            wake,
+            announcer: Announcer::new(&node, spec, id, spec.limits.agent_kind(id))?,
+            id,
+            spec: spec.clone(),
+            _node: node,
+        })
+    }
+
+    /// This agent's id.
+    pub fn id(&self) -> u32 {
+        self.id
+    }
+
+    /// Announces the agent as ready. Call after setup, before the first `wait_frame`.
+    pub fn announce_ready(&mut self) -> Result<(), BusError> {
+        self.announcer.announce(STATE_READY)
+    }
+
+    /// Waits for the newest frame with tick > `after_tick` (any frame if `None`),
+    /// or the stop frame. [`BusError::Timeout`] after `deadline`.
+    pub fn wait_frame(&mut self, after_tick: Option<u64>, deadline: Instant) -> Result<FrameView, BusError> {
+        let (wake, frames, announcer, id) = (&self.wake, &mut self.frames, &self.announcer, self.id);
+        let on_core = Cell::new(false);
+        let r = bounded(
+            "frame",
+            deadline,
+            self.spec.slice,
+            || wake.token(id, &on_core, TickPage::frame_seq),
+            || frames.take_newer(after_tick),
+            |seen, slice| {
+                match wake {
+                    Wake::Futex { page, core: Some(c) } if on_core.get() => {
+                        page.wait_core(*c, seen, slice);
+                    }
+                    Wake::Futex { page, .. } => {
+                        page.wait_frame(seen, slice);
+                    }
+                    Wake::Events { frames, .. } => {
+                        frames.timed_wait(|_| {}, slice).map_err(|e| BusError::iox("wait on frame.ev", e))?;
+                    }
+                }
+                announcer.housekeep();
+                Ok(())
+            },
+        );
+        if !matches!(r, Err(BusError::Timeout { .. })) {
+            wake.fan_out(id);
+        }
+        r
+    }
+
+    /// Waits for globals(`tick`) (central mode). Fails fast with
+    /// [`BusError::Superseded`] if globals or a frame of a newer tick arrive (the
+    /// agent fell behind), [`BusError::Stopped`] on the stop frame, and
+    /// [`BusError::Timeout`] after `deadline`.
+    pub fn wait_globals(&mut self, tick: u64, deadline: Instant) -> Result<Globals, BusError> {
+        let (wake, frames, globals, announcer, id) =
+            (&self.wake, &mut self.frames, &self.globals, &self.announcer, self.id);
+        let on_core = Cell::new(false);
+        let r = bounded(
+            "globals",
+            deadline,
+            self.spec.slice,
+            || wake.token(id, &on_core, TickPage::globals_seq),
+            || {
+                let mut found = None;
+                let mut newest = None;
+                while let Some(s) = globals.receive().map_err(|e| BusError::iox("receive globals", e))? {
+                    let g = *s.payload();
+                    if g.tick == tick {
+                        found = Some(g);
+                    } else if g.tick > tick {
+                        newest = newest.max(Some(g.tick));
+                    }
+                }
+                if found.is_some() {
+                    return Ok(found);
+                }
+                let superseded = |newest| BusError::Superseded { what: "globals", wanted: tick, newest };
+                if let Some(n) = newest {
+                    return Err(superseded(n));
+                }
+                match frames.peek()? {
+                    Some((_, true)) => Err(BusError::Stopped),
+                    Some((t, false)) if t > tick => Err(superseded(t)),
+                    _ => Ok(None),
+                }
+            },
+            |seen, slice| {
+                match wake {
+                    Wake::Futex { page, core: Some(c) } if on_core.get() => {
+                        page.wait_core(*c, seen, slice);
+                    }
+                    Wake::Futex { page, .. } => {
+                        page.wait_globals(seen, slice);
+                    }
+                    Wake::Events { globals, .. } => {
+                        globals.timed_wait(|_| {}, slice).map_err(|e| BusError::iox("wait on globals.ev", e))?;
+                    }
+                }
+                announcer.housekeep();
+                Ok(())
+            },
+        );
+        if !matches!(r, Err(BusError::Timeout { .. })) {
+            wake.fan_out(id);
+        }
+        r
+    }
+
+    /// Publishes this agent's control and wakes the world (Futex: only if this
+    /// control completes the tick). `c.id` must be this agent's id.
+    pub fn publish_control(&mut self, c: &Control) -> Result<(), BusError> {
+        if c.id != self.id {
+            return Err(BusError::InvalidSize {
+                what: "control id",
+                detail: format!("agent {} cannot publish a control for id {}", self.id, c.id),
+            });
+        }
+        self.control.send_copy(*c).map_err(|e| BusError::iox("send control", e))?;
+        match &self.wake {
+            Wake::Futex { page, core, .. } => {
+                page.mark_done(c.tick, *core, 0);
+            }
+            Wake::Events { world, .. } => {
+                world.notify().map_err(|e| BusError::iox("notify world", e))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The newest goal set received so far (non-blocking).
+    pub fn latest_goals(&mut self) -> Result<Option<&Goals>, BusError> {
+        self.goals.latest()
+    }
+
+    /// Waits (polling every millisecond; meant for start-up) until a goal set of
+    /// generation >= `min_generation` arrived.
+    pub fn wait_goals(&mut self, min_generation: u32, deadline: Instant) -> Result<&Goals, BusError> {
+        let announcer = &self.announcer;
+        self.goals.wait(min_generation, deadline, || announcer.housekeep())
+    }
+}

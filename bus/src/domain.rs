@@ -1,0 +1,51 @@
+//! iceoryx2 configuration and node creation for a run.
+//!
+//! Every process of a run uses [`bus_config`]: iceoryx2's built-in default config
+//! (deliberately not `Config::global_config()`, which reads whatever
+//! `iceoryx2.toml` the process finds and warns on stderr in every process when
+//! there is none — all processes of a run must use identical settings) with
+//! * `global.prefix = "cordon.RUN."` — an iceoryx2 *domain* per run: every file in
+//!   `/dev/shm` and `/tmp/iceoryx2` starts with it, `Node::list` and
+//!   `Service::list` only see the run's own nodes and services, and
+//!   [`crate::remove_run`] can find every leftover by name;
+//! * the three automatic dead-node scans switched off
+//!   (`global.node.cleanup_dead_nodes_on_creation`,
+//!   `global.node.cleanup_dead_nodes_on_destruction`,
+//!   `global.service.cleanup_dead_nodes_on_open`, all `true` by default in 0.10).
+//!   With them on, every process scans every node of the domain when it creates
+//!   its node, opens each service and drops its node: start-up and shut-down become
+//!   quadratic in the number of processes. Dead nodes are cleaned in one place
+//!   instead, [`crate::cleanup_dead_nodes`], called by the world or the launcher.
+
+use iceoryx2::config::Config;
+use iceoryx2::node::{Node, NodeBuilder};
+use iceoryx2::prelude::{ipc, FileName, NodeName, SemanticString, SignalHandlingMode};
+
+use crate::error::BusError;
+use crate::names::{node_name, Role, RunId};
+
+/// The iceoryx2 config of a run (see the module docs).
+pub fn bus_config(run: &RunId) -> Result<Config, BusError> {
+    let mut config = Config::default();
+    let prefix = run.domain_prefix();
+    config.global.prefix =
+        FileName::new(prefix.as_bytes()).map_err(|e| BusError::iox(format!("domain prefix {prefix:?}"), e))?;
+    config.global.node.cleanup_dead_nodes_on_creation = false;
+    config.global.node.cleanup_dead_nodes_on_destruction = false;
+    config.global.service.cleanup_dead_nodes_on_open = false;
+    Ok(config)
+}
+
+/// Creates the node of `role` in the run's domain, with iceoryx2's signal handling
+/// disabled (the node never swallows SIGINT/SIGTERM on our behalf).
+pub(crate) fn create_node(run: &RunId, role: Role) -> Result<Node<ipc::Service>, BusError> {
+    let config = bus_config(run)?;
+    let name = node_name(run, role);
+    let node_name = NodeName::new(&name).map_err(|e| BusError::iox(format!("node name {name:?}"), e))?;
+    NodeBuilder::new()
+        .name(&node_name)
+        .config(&config)
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<ipc::Service>()
+        .map_err(|e| BusError::iox(format!("create node {name}"), e))
+}

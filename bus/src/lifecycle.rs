@@ -1,0 +1,185 @@
+//! Lifecycle: every process announces `ready` (and `exiting`), the world or a
+//! launcher waits for everyone with a deadline and can say exactly who is missing.
+//!
+//! Announcements go over the `lifecycle` pub/sub service with a history of 2 per
+//! publisher, so an announcement made before the world subscribed is not lost.
+//! iceoryx2 delivers history only when the *publisher* updates its connections,
+//! so every port calls [`Announcer::housekeep`] in each slice of its waits (an
+//! agent announcing ready and then blocking in `wait_frame` reaches a world that
+//! starts later within one slice).
+
+use std::time::{Duration, Instant};
+
+use iceoryx2::node::Node;
+use iceoryx2::port::update_connections::UpdateConnections;
+use iceoryx2::prelude::ipc;
+
+use crate::domain::create_node;
+use crate::error::BusError;
+use crate::names::Role;
+use crate::services::{lifecycle_publisher, lifecycle_subscriber, LifecyclePublisher, LifecycleSubscriber};
+use crate::spec::BusSpec;
+use crate::wire::{Lifecycle, KIND_COORDINATOR, KIND_UAV, KIND_UGV, KIND_WORLD, STATE_EXITING, STATE_READY};
+
+/// Publishes this process's lifecycle announcements.
+#[derive(Debug)]
+pub(crate) struct Announcer {
+    publisher: LifecyclePublisher,
+    me: Lifecycle,
+    exiting_sent: bool,
+}
+
+impl Announcer {
+    pub(crate) fn new(node: &Node<ipc::Service>, spec: &BusSpec, id: u32, kind: u32) -> Result<Self, BusError> {
+        Ok(Announcer {
+            publisher: lifecycle_publisher(node, spec)?,
+            me: Lifecycle { id, kind, pid: std::process::id(), state: 0 },
+            exiting_sent: false,
+        })
+    }
+
+    pub(crate) fn announce(&mut self, state: u32) -> Result<(), BusError> {
+        self.me.state = state;
+        self.exiting_sent |= state == STATE_EXITING;
+        self.publisher.send_copy(self.me).map(|_| ()).map_err(|e| BusError::iox("send lifecycle", e))
+    }
+
+    /// Delivers the history to subscribers that appeared since the last call.
+    pub(crate) fn housekeep(&self) {
+        // A failure here only delays the delivery to the next call.
+        let _ = self.publisher.update_connections();
+    }
+}
+
+impl Drop for Announcer {
+    fn drop(&mut self) {
+        if !self.exiting_sent && self.me.state == STATE_READY {
+            let _ = self.announce(STATE_EXITING);
+        }
+    }
+}
+
+/// Who announced what, as seen by a [`LifecycleWatch`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ReadyReport {
+    /// Latest announcement of each agent (index = agent id).
+    pub agents: Vec<Option<Lifecycle>>,
+    /// Latest announcement of the coordinator.
+    pub coordinator: Option<Lifecycle>,
+    /// Latest announcement of the world.
+    pub world: Option<Lifecycle>,
+    /// Agents whose latest state is not `ready` (never came up, or exiting).
+    pub missing_agents: Vec<u32>,
+    /// The coordinator was expected and is not `ready`.
+    pub coordinator_missing: bool,
+}
+
+impl ReadyReport {
+    /// Every expected process is ready.
+    pub fn all_ready(&self) -> bool {
+        self.missing_agents.is_empty() && !self.coordinator_missing
+    }
+}
+
+impl core::fmt::Display for ReadyReport {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let ready = self.agents.len() - self.missing_agents.len();
+        write!(f, "{ready}/{} agents ready", self.agents.len())?;
+        if !self.missing_agents.is_empty() {
+            write!(f, ", missing agents {:?}", self.missing_agents)?;
+        }
+        if self.coordinator_missing {
+            write!(f, ", coordinator missing")?;
+        }
+        Ok(())
+    }
+}
+
+/// Watches the lifecycle announcements of a run (world, launcher, tests).
+#[derive(Debug)]
+pub struct LifecycleWatch {
+    sub: LifecycleSubscriber,
+    agents: Vec<Option<Lifecycle>>,
+    coordinator: Option<Lifecycle>,
+    world: Option<Lifecycle>,
+    n_ugv: u32,
+    _node: Option<Node<ipc::Service>>,
+}
+
+impl LifecycleWatch {
+    /// A standalone watch with its own iceoryx2 node (for a launcher).
+    pub fn new(spec: &BusSpec) -> Result<Self, BusError> {
+        let node = create_node(&spec.run, Role::Observer)?;
+        let mut w = Self::with_node(&node, spec)?;
+        w._node = Some(node);
+        Ok(w)
+    }
+
+    pub(crate) fn with_node(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<Self, BusError> {
+        Ok(LifecycleWatch {
+            sub: lifecycle_subscriber(node, spec)?,
+            agents: vec![None; spec.n_agents() as usize],
+            coordinator: None,
+            world: None,
+            n_ugv: spec.limits.n_ugv,
+            _node: None,
+        })
+    }
+
+    /// Receives pending announcements, updates the table and returns them.
+    pub fn poll(&mut self) -> Result<Vec<Lifecycle>, BusError> {
+        let mut new = Vec::new();
+        while let Some(s) = self.sub.receive().map_err(|e| BusError::iox("receive lifecycle", e))? {
+            let l = *s.payload();
+            match l.kind {
+                KIND_UGV | KIND_UAV => {
+                    let kind_ok = (l.kind == KIND_UGV) == (l.id < self.n_ugv);
+                    if let (true, Some(slot)) = (kind_ok, self.agents.get_mut(l.id as usize)) {
+                        *slot = Some(l);
+                    }
+                }
+                KIND_COORDINATOR => self.coordinator = Some(l),
+                KIND_WORLD => self.world = Some(l),
+                _ => continue,
+            }
+            new.push(l);
+        }
+        Ok(new)
+    }
+
+    /// The current table.
+    pub fn report(&self, expect_coordinator: bool) -> ReadyReport {
+        let ready = |l: &Option<Lifecycle>| matches!(l, Some(l) if l.state == STATE_READY);
+        ReadyReport {
+            agents: self.agents.clone(),
+            coordinator: self.coordinator,
+            world: self.world,
+            missing_agents: (0..self.agents.len() as u32).filter(|&i| !ready(&self.agents[i as usize])).collect(),
+            coordinator_missing: expect_coordinator && !ready(&self.coordinator),
+        }
+    }
+
+    /// Polls until every agent (and the coordinator if expected) is ready or the
+    /// deadline passes; returns the report either way — check
+    /// [`ReadyReport::all_ready`].
+    pub fn wait_ready(&mut self, expect_coordinator: bool, deadline: Instant) -> Result<ReadyReport, BusError> {
+        self.wait_ready_with(expect_coordinator, deadline, || {})
+    }
+
+    pub(crate) fn wait_ready_with(
+        &mut self,
+        expect_coordinator: bool,
+        deadline: Instant,
+        mut housekeep: impl FnMut(),
+    ) -> Result<ReadyReport, BusError> {
+        loop {
+            self.poll()?;
+            let r = self.report(expect_coordinator);
+            if r.all_ready() || Instant::now() >= deadline {
+                return Ok(r);
+            }
+            housekeep();
+            std::thread::sleep(Duration::from_millis(2));
+        }
+    }
+}

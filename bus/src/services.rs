@@ -1,0 +1,272 @@
+//! Opening (or creating) the services of a run with the limits of [`crate::Limits`].
+//!
+//! Every process opens every service it uses with `open_or_create` and the same
+//! limits, so start order does not matter. Concurrent creation is retried: while
+//! one process creates a service, the others may see `HangsInCreation`,
+//! `IsBeingCreatedByAnotherInstance`, `InsufficientPermissions` (the creator has
+//! not yet set the final permissions), `ServiceInCorruptedState` (files not all
+//! written yet), `SystemInFlux`, ... — we retry those until
+//! [`crate::BusSpec::setup_timeout`].
+
+use std::fmt::Debug;
+use std::time::{Duration, Instant};
+
+use iceoryx2::node::Node;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::{ipc, AllocationStrategy, EventId, ServiceName};
+use iceoryx2::service::port_factory::event::PortFactory as EventFactory;
+use iceoryx2::service::port_factory::publish_subscribe::PortFactory as PubSubFactory;
+
+use crate::error::BusError;
+use crate::limits::{EventLimits, PubSubLimits, EVENT_DEAD_NOTIFIER};
+use crate::names::{service_name, Topic};
+use crate::spec::BusSpec;
+use crate::wire::{Control, FrameHeader, Globals, GoalsHeader, Lifecycle, VehicleState};
+
+pub(crate) type FramePublisher = Publisher<ipc::Service, [VehicleState], FrameHeader>;
+pub(crate) type FrameSubscriber = Subscriber<ipc::Service, [VehicleState], FrameHeader>;
+pub(crate) type GlobalsPublisher = Publisher<ipc::Service, Globals, ()>;
+pub(crate) type GlobalsSubscriber = Subscriber<ipc::Service, Globals, ()>;
+pub(crate) type ControlPublisher = Publisher<ipc::Service, Control, ()>;
+pub(crate) type ControlSubscriber = Subscriber<ipc::Service, Control, ()>;
+pub(crate) type GoalsPublisher = Publisher<ipc::Service, [[f64; 2]], GoalsHeader>;
+pub(crate) type GoalsSubscriber = Subscriber<ipc::Service, [[f64; 2]], GoalsHeader>;
+pub(crate) type LifecyclePublisher = Publisher<ipc::Service, Lifecycle, ()>;
+pub(crate) type LifecycleSubscriber = Subscriber<ipc::Service, Lifecycle, ()>;
+
+/// Error names (as printed by `Debug`) that mean "someone else is creating or
+/// removing this service right now".
+const TRANSIENT: [&str; 8] = [
+    "HangsInCreation",
+    "IsBeingCreatedByAnotherInstance",
+    "InsufficientPermissions",
+    "ServiceInCorruptedState",
+    "SystemInFlux",
+    "IsMarkedForDestruction",
+    "AlreadyExists",
+    "DoesNotExist",
+];
+
+/// Retries `f` while its error is transient and the budget lasts.
+fn retry<T, E: Debug>(what: &str, budget: Duration, mut f: impl FnMut() -> Result<T, E>) -> Result<T, BusError> {
+    let start = Instant::now();
+    let jitter = u64::from(std::process::id() % 5);
+    let mut attempt = 0u64;
+    loop {
+        match f() {
+            Ok(v) => return Ok(v),
+            Err(e) => {
+                let detail = format!("{e:?}");
+                if start.elapsed() >= budget || !TRANSIENT.iter().any(|t| detail.contains(t)) {
+                    return Err(BusError::Iceoryx {
+                        op: format!("open_or_create {what} (after {attempt} retries)"),
+                        detail,
+                    });
+                }
+                attempt += 1;
+                std::thread::sleep(Duration::from_millis(1 + jitter + attempt.min(20)));
+            }
+        }
+    }
+}
+
+fn name(spec: &BusSpec, topic: Topic) -> Result<(String, ServiceName), BusError> {
+    let s = service_name(&spec.run, topic);
+    let n = ServiceName::new(&s).map_err(|e| BusError::iox(format!("service name {s:?}"), e))?;
+    Ok((s, n))
+}
+
+macro_rules! pubsub_limits {
+    ($builder:expr, $l:expr) => {
+        $builder
+            .max_publishers($l.max_publishers)
+            .max_subscribers($l.max_subscribers)
+            .max_nodes($l.max_nodes)
+            .history_size($l.history_size)
+            .subscriber_max_buffer_size($l.subscriber_max_buffer_size)
+            .subscriber_max_borrowed_samples($l.subscriber_max_borrowed_samples)
+            .enable_safe_overflow(true)
+    };
+}
+
+macro_rules! open_pubsub {
+    ($node:expr, $spec:expr, $topic:expr, $payload:ty, $header:ty, $limits:expr) => {{
+        let (s, n) = name($spec, $topic)?;
+        let l: &PubSubLimits = $limits;
+        retry(&s, $spec.setup_timeout, || {
+            pubsub_limits!($node.service_builder(&n).publish_subscribe::<$payload>().user_header::<$header>(), l)
+                .open_or_create()
+        })
+    }};
+}
+
+fn open_event(
+    node: &Node<ipc::Service>,
+    spec: &BusSpec,
+    topic: Topic,
+    l: &EventLimits,
+    dead_event: bool,
+) -> Result<EventFactory<ipc::Service>, BusError> {
+    let (s, n) = name(spec, topic)?;
+    retry(&s, spec.setup_timeout, || {
+        let b = node
+            .service_builder(&n)
+            .event()
+            .max_notifiers(l.max_notifiers)
+            .max_listeners(l.max_listeners)
+            .max_nodes(l.max_nodes)
+            .event_id_max_value(l.event_id_max_value);
+        let b = if dead_event {
+            b.notifier_dead_event(EventId::new(EVENT_DEAD_NOTIFIER))
+        } else {
+            b.disable_notifier_dead_event()
+        };
+        b.open_or_create()
+    })
+}
+
+fn port<T, E: Debug>(what: &str, r: Result<T, E>) -> Result<T, BusError> {
+    r.map_err(|e| BusError::iox(what.to_owned(), e))
+}
+
+fn frame(
+    node: &Node<ipc::Service>,
+    spec: &BusSpec,
+) -> Result<PubSubFactory<ipc::Service, [VehicleState], FrameHeader>, BusError> {
+    open_pubsub!(node, spec, Topic::Frame, [VehicleState], FrameHeader, &spec.limits.frame)
+}
+
+/// The world's frame publisher: static segment for exactly `n_agents` vehicles.
+pub(crate) fn frame_publisher(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<FramePublisher, BusError> {
+    let l = &spec.limits.frame;
+    port(
+        "create frame publisher",
+        frame(node, spec)?
+            .publisher_builder()
+            .initial_max_slice_len(l.max_slice_len)
+            .allocation_strategy(AllocationStrategy::Static)
+            .max_loaned_samples(l.publisher_max_loaned_samples)
+            .create(),
+    )
+}
+
+pub(crate) fn frame_subscriber(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<FrameSubscriber, BusError> {
+    port("create frame subscriber", frame(node, spec)?.subscriber_builder().create())
+}
+
+fn globals(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<PubSubFactory<ipc::Service, Globals, ()>, BusError> {
+    open_pubsub!(node, spec, Topic::Globals, Globals, (), &spec.limits.globals)
+}
+
+pub(crate) fn globals_publisher(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<GlobalsPublisher, BusError> {
+    port(
+        "create globals publisher",
+        globals(node, spec)?
+            .publisher_builder()
+            .max_loaned_samples(spec.limits.globals.publisher_max_loaned_samples)
+            .create(),
+    )
+}
+
+pub(crate) fn globals_subscriber(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<GlobalsSubscriber, BusError> {
+    port("create globals subscriber", globals(node, spec)?.subscriber_builder().create())
+}
+
+fn control(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<PubSubFactory<ipc::Service, Control, ()>, BusError> {
+    open_pubsub!(node, spec, Topic::Control, Control, (), &spec.limits.control)
+}
+
+pub(crate) fn control_publisher(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<ControlPublisher, BusError> {
+    port(
+        "create control publisher",
+        control(node, spec)?
+            .publisher_builder()
+            .max_loaned_samples(spec.limits.control.publisher_max_loaned_samples)
+            .create(),
+    )
+}
+
+pub(crate) fn control_subscriber(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<ControlSubscriber, BusError> {
+    port("create control subscriber", control(node, spec)?.subscriber_builder().create())
+}
+
+fn goals(
+    node: &Node<ipc::Service>,
+    spec: &BusSpec,
+) -> Result<PubSubFactory<ipc::Service, [[f64; 2]], GoalsHeader>, BusError> {
+    open_pubsub!(node, spec, Topic::Goals, [[f64; 2]], GoalsHeader, &spec.limits.goals)
+}
+
+pub(crate) fn goals_publisher(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<GoalsPublisher, BusError> {
+    let l = &spec.limits.goals;
+    port(
+        "create goals publisher",
+        goals(node, spec)?
+            .publisher_builder()
+            .initial_max_slice_len(l.max_slice_len)
+            .allocation_strategy(AllocationStrategy::Static)
+            .max_loaned_samples(l.publisher_max_loaned_samples)
+            .create(),
+    )
+}
+
+pub(crate) fn goals_subscriber(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<GoalsSubscriber, BusError> {
+    port("create goals subscriber", goals(node, spec)?.subscriber_builder().create())
+}
+
+fn lifecycle(
+    node: &Node<ipc::Service>,
+    spec: &BusSpec,
+) -> Result<PubSubFactory<ipc::Service, Lifecycle, ()>, BusError> {
+    open_pubsub!(node, spec, Topic::Lifecycle, Lifecycle, (), &spec.limits.lifecycle)
+}
+
+pub(crate) fn lifecycle_publisher(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<LifecyclePublisher, BusError> {
+    port(
+        "create lifecycle publisher",
+        lifecycle(node, spec)?
+            .publisher_builder()
+            .max_loaned_samples(spec.limits.lifecycle.publisher_max_loaned_samples)
+            .create(),
+    )
+}
+
+pub(crate) fn lifecycle_subscriber(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<LifecycleSubscriber, BusError> {
+    port("create lifecycle subscriber", lifecycle(node, spec)?.subscriber_builder().create())
+}
+
+/// Notifier on an event topic (Events strategy).
+pub(crate) fn notifier(
+    node: &Node<ipc::Service>,
+    spec: &BusSpec,
+    topic: Topic,
+    event_id: usize,
+) -> Result<Notifier<ipc::Service>, BusError> {
+    let (l, dead) = event_limits(spec, topic);
+    port(
+        "create notifier",
+        open_event(node, spec, topic, l, dead)?.notifier_builder().default_event_id(EventId::new(event_id)).create(),
+    )
+}
+
+/// Listener on an event topic (Events strategy).
+pub(crate) fn listener(
+    node: &Node<ipc::Service>,
+    spec: &BusSpec,
+    topic: Topic,
+) -> Result<Listener<ipc::Service>, BusError> {
+    let (l, dead) = event_limits(spec, topic);
+    port("create listener", open_event(node, spec, topic, l, dead)?.listener_builder().create())
+}
+
+fn event_limits(spec: &BusSpec, topic: Topic) -> (&EventLimits, bool) {
+    match topic {
+        Topic::FrameEvent => (&spec.limits.frame_event, false),
+        Topic::GlobalsEvent => (&spec.limits.globals_event, false),
+        // The world learns about dead agents (once someone cleans them up).
+        _ => (&spec.limits.world_event, true),
+    }
+}

@@ -1,0 +1,335 @@
+//! The world's side of the lockstep.
+
+use std::time::{Duration, Instant};
+
+use iceoryx2::node::Node;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::prelude::ipc;
+
+use crate::domain::create_node;
+use crate::error::BusError;
+use crate::futex::{TickPage, Woke, NO_LEADER};
+use crate::goals::{Goals, GoalsReader};
+use crate::lifecycle::{Announcer, LifecycleWatch, ReadyReport};
+use crate::limits::EVENT_FRAME;
+use crate::names::{Role, Topic};
+use crate::services::{self, ControlSubscriber, FramePublisher, GlobalsSubscriber};
+use crate::spec::{BusSpec, WakeStrategy};
+use crate::wire::{FrameHeader, Globals, VehicleState, KIND_WORLD, STATE_READY};
+
+/// Core slot of the world when pinning.
+const WORLD_CORE: u32 = 0;
+
+/// What the world gathered for one tick.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Collected {
+    /// The tick.
+    pub tick: u64,
+    /// `controls[id]`: the control of agent `id` for this tick, if it arrived
+    /// (always `None` for agents that were not expected).
+    pub controls: Vec<Option<[f64; 2]>>,
+    /// The coordinator's globals for this tick, if they arrived (also when not needed).
+    pub globals: Option<Globals>,
+    /// Expected agents whose control did not arrive before the deadline, ascending.
+    pub missing: Vec<u32>,
+    /// Globals were needed and did not arrive before the deadline.
+    pub globals_missing: bool,
+    /// Time spent inside `collect`.
+    pub waited: Duration,
+}
+
+impl Collected {
+    /// Everything expected arrived.
+    pub fn complete(&self) -> bool {
+        self.missing.is_empty() && !self.globals_missing
+    }
+}
+
+/// One per port, created once and never moved in a hot path: its size does not matter.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug)]
+enum Wake {
+    Events { frame: Notifier<ipc::Service>, inbox: Listener<ipc::Service> },
+    Futex(TickPage),
+}
+
+/// The world's port: publishes frames, collects controls and globals.
+///
+/// Created once per run; the futex page (Futex strategy) is unlinked when it drops.
+#[derive(Debug)]
+pub struct WorldPort {
+    spec: BusSpec,
+    frame: FramePublisher,
+    controls: ControlSubscriber,
+    globals: GlobalsSubscriber,
+    goals: GoalsReader,
+    wake: Wake,
+    watch: LifecycleWatch,
+    announcer: Announcer,
+    expected: Vec<bool>,
+    need_globals: bool,
+    /// Core leaders of the last published frame (Futex with pinning).
+    leaders: Vec<u32>,
+    _node: Node<ipc::Service>,
+}
+
+impl WorldPort {
+    /// Creates the world's node and ports. Until the first `collect`, every agent and
+    /// the globals are expected (the futex target of frame 0).
+    pub fn new(spec: &BusSpec) -> Result<Self, BusError> {
+        let node = create_node(&spec.run, Role::World)?;
+        let wake = match spec.strategy {
+            WakeStrategy::Events => Wake::Events {
+                frame: services::notifier(&node, spec, Topic::FrameEvent, EVENT_FRAME)?,
+                inbox: services::listener(&node, spec, Topic::WorldEvent)?,
+            },
+            WakeStrategy::Futex => {
+                let mut page = spec.open_tick_page()?;
+                page.unlink_on_drop();
+                if page.n_cores() > 1 {
+                    crate::pinning::pin_to(page.cpu_of(WORLD_CORE));
+                }
+                Wake::Futex(page)
+            }
+        };
+        Ok(WorldPort {
+            frame: services::frame_publisher(&node, spec)?,
+            controls: services::control_subscriber(&node, spec)?,
+            globals: services::globals_subscriber(&node, spec)?,
+            goals: GoalsReader::new(services::goals_subscriber(&node, spec)?),
+            wake,
+            watch: LifecycleWatch::with_node(&node, spec)?,
+            announcer: Announcer::new(&node, spec, 0, KIND_WORLD)?,
+            expected: vec![true; spec.n_agents() as usize],
+            need_globals: true,
+            leaders: Vec::new(),
+            spec: spec.clone(),
+            _node: node,
+        })
+    }
+
+    /// The spec this port was created with.
+    pub fn spec(&self) -> &BusSpec {
+        &self.spec
+    }
+
+    /// Announces the world as ready (for a launcher watching the lifecycle).
+    pub fn announce_ready(&mut self) -> Result<(), BusError> {
+        self.announcer.announce(STATE_READY)
+    }
+
+    /// Waits until every agent (and the coordinator if `expect_coordinator`) announced
+    /// ready, or the deadline passed. Returns the report either way.
+    pub fn wait_ready(&mut self, expect_coordinator: bool, deadline: Instant) -> Result<ReadyReport, BusError> {
+        let announcer = &self.announcer;
+        self.watch.wait_ready_with(expect_coordinator, deadline, || announcer.housekeep())
+    }
+
+    /// The newest goal set received so far (non-blocking).
+    pub fn latest_goals(&mut self) -> Result<Option<&Goals>, BusError> {
+        self.goals.latest()
+    }
+
+    /// Waits until a goal set of generation >= `min_generation` arrived.
+    pub fn wait_goals(&mut self, min_generation: u32, deadline: Instant) -> Result<&Goals, BusError> {
+        let announcer = &self.announcer;
+        self.goals.wait(min_generation, deadline, || announcer.housekeep())
+    }
+
+    /// The lifecycle watch (to poll for `exiting` announcements during the run).
+    pub fn lifecycle(&mut self) -> &mut LifecycleWatch {
+        &mut self.watch
+    }
+
+    fn target(&self) -> u32 {
+        self.expected.iter().filter(|&&e| e).count() as u32 + u32::from(self.need_globals)
+    }
+
+    /// Per core slot: number of expected agents and the leader (lowest expected
+    /// id); empty without pinning.
+    fn core_plan(&self, page: &TickPage) -> (Vec<u32>, Vec<u32>) {
+        let n = page.n_cores() as usize;
+        if n <= 1 {
+            return (Vec::new(), Vec::new());
+        }
+        let mut targets = vec![0; n];
+        let mut leaders = vec![NO_LEADER; n];
+        for (id, _) in self.expected.iter().enumerate().filter(|(_, &e)| e) {
+            targets[id % n] += 1;
+            leaders[id % n] = leaders[id % n].min(id as u32);
+        }
+        (targets, leaders)
+    }
+
+    /// Publishes frame(`header.tick`) and wakes the receivers. `vehicles` may be
+    /// shorter than `n_agents` (the stop frame carries none), never longer.
+    pub fn publish_frame(&mut self, header: &FrameHeader, vehicles: &[VehicleState]) -> Result<(), BusError> {
+        let max = self.spec.limits.frame.max_slice_len;
+        if vehicles.len() > max {
+            return Err(BusError::InvalidSize {
+                what: "frame",
+                detail: format!("{} vehicles, the run was set up for {max}", vehicles.len()),
+            });
+        }
+        let mut new_leaders = Vec::new();
+        if let Wake::Futex(page) = &self.wake {
+            // Before the frame is visible: agents may answer at once.
+            let (targets, leaders) = self.core_plan(page);
+            page.set_needs_globals(self.need_globals);
+            page.begin_tick(header.tick, self.target(), &targets, &leaders);
+            new_leaders = leaders;
+        }
+        let mut sample = self.frame.loan_slice_uninit(vehicles.len()).map_err(|e| BusError::iox("loan frame", e))?;
+        *sample.user_header_mut() = *header;
+        sample.write_from_slice(vehicles).send().map_err(|e| BusError::iox("send frame", e))?;
+        match &self.wake {
+            Wake::Futex(page) => {
+                page.bump_frame();
+                if header.is_stop() {
+                    page.bump_globals();
+                }
+                // A core whose leader changed (first frame, or the old leader is
+                // no longer expected): its agents sleep on the core word, wake
+                // them directly; from now on the new leader sleeps on frame_seq.
+                // The stop frame wakes every core: no follower may miss it.
+                for (c, l) in new_leaders.iter().enumerate() {
+                    if header.is_stop() || self.leaders.get(c) != Some(l) {
+                        page.bump_core(c as u32);
+                    }
+                }
+                self.leaders = new_leaders;
+            }
+            Wake::Events { frame, .. } => {
+                frame.notify().map_err(|e| BusError::iox("notify frame", e))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Publishes the stop frame (no vehicles): every receiver exits.
+    pub fn publish_stop(&mut self, tick: u64, t: f64) -> Result<(), BusError> {
+        let header = FrameHeader {
+            tick,
+            t,
+            n_ugv: self.spec.limits.n_ugv,
+            n_uav: self.spec.limits.n_uav,
+            stop: 1,
+            ..Default::default()
+        };
+        self.publish_frame(&header, &[])
+    }
+
+    /// Waits until every agent with `expected_ids_alive[id]` sent its control for
+    /// `tick` (and the coordinator its globals if `need_globals`), or the deadline
+    /// passed. Never blocks past `deadline` (plus one syscall); a timeout is not an
+    /// error: see [`Collected::missing`]. The expectation is remembered for the next
+    /// `publish_frame`.
+    pub fn collect(
+        &mut self,
+        tick: u64,
+        expected_ids_alive: &[bool],
+        need_globals: bool,
+        deadline: Instant,
+    ) -> Result<Collected, BusError> {
+        let start = Instant::now();
+        let n = self.spec.n_agents() as usize;
+        if expected_ids_alive.len() != n {
+            return Err(BusError::InvalidSize {
+                what: "expected_ids_alive",
+                detail: format!("{} entries, the run has {n} agents", expected_ids_alive.len()),
+            });
+        }
+        if self.expected != expected_ids_alive || self.need_globals != need_globals {
+            self.expected.copy_from_slice(expected_ids_alive);
+            self.need_globals = need_globals;
+            if let Wake::Futex(page) = &self.wake {
+                page.set_core_targets(&self.core_plan(page).0);
+                page.set_needs_globals(need_globals);
+                page.set_target(self.target());
+            }
+        }
+        let mut controls = vec![None; n];
+        let mut globals = None;
+        let mut outstanding = self.target();
+        let mut may_spin = !self.spec.world_spin.is_zero();
+        loop {
+            let seen = match &self.wake {
+                Wake::Futex(page) => page.done_word(),
+                Wake::Events { .. } => 0,
+            };
+            while let Some(s) = self.controls.receive().map_err(|e| BusError::iox("receive control", e))? {
+                let c = s.payload();
+                let id = c.id as usize;
+                if c.tick == tick && id < n && self.expected[id] && controls[id].is_none() {
+                    controls[id] = Some(c.value);
+                    outstanding -= 1;
+                }
+            }
+            while let Some(s) = self.globals.receive().map_err(|e| BusError::iox("receive globals", e))? {
+                let g = *s.payload();
+                if g.tick == tick && globals.is_none() {
+                    globals = Some(g);
+                    if need_globals {
+                        outstanding -= 1;
+                    }
+                }
+            }
+            let now = Instant::now();
+            if outstanding == 0 || now >= deadline {
+                break;
+            }
+            let slice = self.spec.slice.min(deadline - now);
+            match &self.wake {
+                Wake::Futex(page) if may_spin && page.n_cores() > 1 && page.core_complete(WORLD_CORE, tick) => {
+                    // Our core has nothing left to run: spin for the other cores
+                    // rather than idle until a cross-core wake-up.
+                    may_spin = false;
+                    let end = now + self.spec.world_spin.min(deadline - now);
+                    let mut i = 0u32;
+                    while !page.all_complete(tick) {
+                        core::hint::spin_loop();
+                        i = i.wrapping_add(1);
+                        if i.is_multiple_of(64) && Instant::now() >= end {
+                            break;
+                        }
+                    }
+                }
+                Wake::Futex(page) => {
+                    // Even if the count reached the target while data is still
+                    // incomplete (a process we no longer expect answered), sleep:
+                    // every further increment wakes us.
+                    if page.wait_done(seen, slice) == Woke::TimedOut {
+                        // No progress for a whole slice: maybe a core leader is
+                        // gone; wake every core's followers.
+                        for c in 0..self.leaders.len() as u32 {
+                            page.bump_core(c);
+                        }
+                    }
+                }
+                Wake::Events { inbox, .. } => {
+                    inbox.timed_wait(|_| {}, slice).map_err(|e| BusError::iox("wait on world.ev", e))?;
+                }
+            }
+            self.announcer.housekeep();
+        }
+        let missing = (0..n as u32).filter(|&i| self.expected[i as usize] && controls[i as usize].is_none()).collect();
+        Ok(Collected {
+            tick,
+            controls,
+            globals_missing: need_globals && globals.is_none(),
+            globals,
+            missing,
+            waited: start.elapsed(),
+        })
+    }
+}
+
+impl Drop for WorldPort {
+    /// The run is over when the world leaves: remove the files iceoryx2 would
+    /// leave in `/dev/shm` (see [`crate::remove_run`] for the full cleanup). The
+    /// futex page is unlinked when `wake` drops.
+    fn drop(&mut self) {
+        crate::cleanup::remove_global_mgmt_segment(&self.spec.run);
+    }
+}

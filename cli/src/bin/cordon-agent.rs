@@ -1,0 +1,50 @@
+//! `cordon-agent --run-id RUN --scenario FILE --kind ugv|uav --id N`: one vehicle.
+
+#[path = "common.rs"]
+mod common;
+
+use clap::{Parser, ValueEnum};
+use cordon_core::frame::Kind;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Clone, Copy, ValueEnum)]
+enum KindArg {
+    Ugv,
+    Uav,
+}
+
+#[derive(Parser)]
+#[command(about = "cordon agent process: one vehicle's control from its neighbours in shared memory")]
+struct Args {
+    #[arg(long)]
+    run_id: String,
+    #[arg(long)]
+    scenario: PathBuf,
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    #[arg(long, default_value = "futex")]
+    strategy: String,
+    #[arg(long, value_enum)]
+    kind: KindArg,
+    /// Vehicle id within its kind (0-based).
+    #[arg(long)]
+    id: usize,
+}
+
+fn main() -> ExitCode {
+    common::init_tracing();
+    let a = Args::parse();
+    let (model, spec) = match common::setup(&a.scenario, &a.set, &a.run_id, &a.strategy) {
+        Ok(x) => x,
+        Err(c) => return c,
+    };
+    let kind = match a.kind {
+        KindArg::Ugv => Kind::Ugv,
+        KindArg::Uav => Kind::Uav,
+    };
+    match cordon_runner::procs::agent::run(&model, &spec, kind, a.id) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => common::fail(1, &e),
+    }
+}

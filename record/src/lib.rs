@@ -1,0 +1,29 @@
+//! # cordon-record
+//!
+//! What a run leaves behind beyond the CSVs (DESIGN 5):
+//!
+//! - [`runbin`]: `run.bin`, every tick's full state, written as the run goes by
+//!   [`RunBinWriter`] (a [`cordon_world::output::Recorder`]) and read back by [`read_run`],
+//!   also from a run killed mid-way;
+//! - [`export_csv`]: `mission.csv` and `agents.csv` rebuilt from run.bin, byte-for-byte
+//!   those of the run at its `log_every`;
+//! - [`export_mcap`]: an MCAP file for Foxglove, in simulated time;
+//! - [`plot_run`]: the paper's figures as SVG in `RUN_DIR/figures/`.
+//!
+//! Units: metres, seconds, m/s; phi_g, gamma and B in the navigation functions' scaled
+//! frame (DESIGN 2).
+
+// `!(x > 0.0)` is deliberate: it rejects NaN along with the out-of-range.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+mod codec;
+pub mod csv_export;
+pub mod detection;
+pub mod figures;
+pub mod mcap_export;
+pub mod runbin;
+
+pub use csv_export::{export_csv, export_csv_run, Exported};
+pub use figures::{plot_run, plot_run_to};
+pub use mcap_export::{export_mcap, export_mcap_run};
+pub use runbin::{parse_run, read_run, Header, Run, RunBinWriter, Tick, FORMAT_VERSION, MAGIC, RUN_BIN};

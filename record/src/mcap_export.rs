@@ -1,0 +1,319 @@
+//! An MCAP file of a run for Foxglove, in simulated time: every message's log time is
+//! the tick's `t` in nanoseconds (so the file starts at 1970-01-01T00:00:00 = t 0).
+//!
+//! | topic | schema (encoding) | when |
+//! | --- | --- | --- |
+//! | `/scene` | `foxglove.SceneUpdate` (protobuf) | every `log_every`-th tick, every phase change, the last tick |
+//! | `/mission` | `cordon.Mission` (JSON, JSON Schema) | every tick: phi_g, log10_phi_g, gamma, log_beta, gamma_a, log_beta_a, phase_code, column, min_ugv_sep_m |
+//! | `/events` | `foxglove.Log` (protobuf) | phase changes and the detection |
+//!
+//! Scene entities (frame `map`, metres, z up): `columns` and `guard_points` (sent once,
+//! and again when the goals change), `ugvs` (cubes), `rays` (each UGV's four sensor rays),
+//! `uavs` (spheres, drawn 50 m up), `footprints` (UAV footprint squares while the UAVs
+//! are active), `target` (sphere). Chunks are lz4-compressed.
+//!
+//! The writer uses a private foxglove `Context`, so two exports in one process never
+//! mix their channels.
+
+use crate::csv_export::Exported;
+use crate::detection::detection;
+use crate::runbin::{read_run, Run, Tick, RUN_BIN};
+use cordon_core::frame::Kind;
+use cordon_core::model::Model;
+use cordon_core::sensing::rays;
+use cordon_core::switching::Phase;
+use cordon_core::V2;
+use foxglove::schemas::{
+    line_primitive, log, Color, CubePrimitive, LinePrimitive, Log, Point3, Pose, Quaternion, SceneEntity, SceneUpdate,
+    SpherePrimitive, TextPrimitive, Timestamp, Vector3,
+};
+use foxglove::{ChannelBuilder, Context, McapCompression, McapWriteOptions, McapWriter, PartialMetadata, Schema};
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+
+const FRAME: &str = "map";
+/// Height at which the UAVs are drawn, m (display only: the model is planar).
+const UAV_Z: f64 = 50.0;
+
+const MISSION_SCHEMA: &str = r#"{
+  "title": "cordon.Mission",
+  "description": "Coordinator globals and world measurements of one tick (DESIGN 2, 5). phi_g, gamma, log_beta, gamma_a, log_beta_a are in the scaled frame.",
+  "type": "object",
+  "properties": {
+    "tick": {"type": "integer"},
+    "t": {"type": "number", "description": "simulated time, s"},
+    "phase": {"type": "string", "enum": ["assign", "converge", "sweep", "done"]},
+    "phase_code": {"type": "integer", "description": "0 assign, 1 converge, 2 sweep, 3 done"},
+    "column": {"type": "integer", "description": "1-based column being swept, 0 outside the sweep"},
+    "phi_g": {"type": ["number", "null"]},
+    "log10_phi_g": {"type": ["number", "null"]},
+    "gamma": {"type": ["number", "null"]},
+    "log_beta": {"type": ["number", "null"]},
+    "gamma_a": {"type": ["number", "null"]},
+    "log_beta_a": {"type": ["number", "null"]},
+    "min_ugv_sep_m": {"type": ["number", "null"], "description": "minimum pairwise UGV distance, m"},
+    "goal_generation": {"type": "integer"}
+  }
+}"#;
+
+/// Read `run_dir/run.bin` and write the MCAP file `out_file` (replaced if it exists).
+pub fn export_mcap(run_dir: &Path, out_file: &Path) -> Result<Exported, String> {
+    let run = read_run(&run_dir.join(RUN_BIN))?;
+    let model = run.model()?;
+    export_mcap_run(&run, &model, out_file)?;
+    Ok(Exported { files: vec![out_file.to_path_buf()], truncated: run.truncated })
+}
+
+fn ts(t: f64) -> Timestamp {
+    let ns = ns(t);
+    Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
+}
+
+/// Simulated time `t` [s] as nanoseconds.
+fn ns(t: f64) -> u64 {
+    (t.max(0.0) * 1e9).round() as u64
+}
+
+fn color(r: f64, g: f64, b: f64, a: f64) -> Option<Color> {
+    Some(Color { r, g, b, a })
+}
+
+fn pose(p: V2, z: f64) -> Option<Pose> {
+    Some(Pose {
+        position: Some(Vector3 { x: p.x, y: p.y, z }),
+        orientation: Some(Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 1.0 }),
+    })
+}
+
+fn pt(p: V2, z: f64) -> Point3 {
+    Point3 { x: p.x, y: p.y, z }
+}
+
+fn entity(id: &str, t: f64) -> SceneEntity {
+    SceneEntity { timestamp: Some(ts(t)), frame_id: FRAME.into(), id: id.into(), ..Default::default() }
+}
+
+fn line_list(points: Vec<Point3>, c: Option<Color>, thickness: f64) -> LinePrimitive {
+    LinePrimitive {
+        r#type: line_primitive::Type::LineList as i32,
+        pose: pose(V2::zeros(), 0.0),
+        thickness,
+        scale_invariant: true,
+        points,
+        color: c,
+        ..Default::default()
+    }
+}
+
+fn square(c: V2, w: f64, z: f64) -> [Point3; 8] {
+    let h = 0.5 * w;
+    let q =
+        [V2::new(c.x - h, c.y - h), V2::new(c.x + h, c.y - h), V2::new(c.x + h, c.y + h), V2::new(c.x - h, c.y + h)];
+    [pt(q[0], z), pt(q[1], z), pt(q[1], z), pt(q[2], z), pt(q[2], z), pt(q[3], z), pt(q[3], z), pt(q[0], z)]
+}
+
+/// Entities that change rarely: the columns and the guard points (goals).
+fn static_entities(run: &Run, k: &Tick, model: &Model) -> Vec<SceneEntity> {
+    let mut cols = entity("columns", k.t);
+    let mut pts = Vec::new();
+    for (j, c) in model.partition.columns.iter().enumerate() {
+        let ctr = V2::new(0.5 * (c.x_min + c.x_max), 0.5 * (c.y_min + c.y_max));
+        let q = [
+            V2::new(c.x_min, c.y_min),
+            V2::new(c.x_max, c.y_min),
+            V2::new(c.x_max, c.y_max),
+            V2::new(c.x_min, c.y_max),
+        ];
+        for i in 0..4 {
+            pts.push(pt(q[i], 0.0));
+            pts.push(pt(q[(i + 1) % 4], 0.0));
+        }
+        cols.texts.push(TextPrimitive {
+            pose: pose(V2::new(ctr.x, c.y_max + 60.0), 0.0),
+            billboard: true,
+            font_size: 14.0,
+            scale_invariant: true,
+            color: color(0.2, 0.2, 0.2, 1.0),
+            text: format!("column {}", j + 1),
+        });
+    }
+    cols.lines.push(line_list(pts, color(0.3, 0.3, 0.3, 1.0), 1.5));
+    let mut guards = entity("guard_points", k.t);
+    for g in &model.partition.guard_points {
+        guards.spheres.push(SpherePrimitive {
+            pose: pose(*g, 0.0),
+            size: Some(Vector3 { x: 12.0, y: 12.0, z: 12.0 }),
+            color: color(0.1, 0.6, 0.1, 1.0),
+        });
+    }
+    let mut goals = entity("goals", k.t);
+    let g = run.goals_of(k);
+    let mut lines = Vec::new();
+    for (v, p) in k.ugvs.iter().zip(&g.points) {
+        lines.push(pt(v.pos, 0.2));
+        lines.push(pt(*p, 0.2));
+    }
+    goals.lines.push(line_list(lines, color(0.2, 0.7, 0.2, 0.35), 1.0));
+    vec![cols, guards, goals]
+}
+
+/// The entities of one tick: vehicles, rays, footprints, the target.
+fn tick_entities(k: &Tick, model: &Model) -> Vec<SceneEntity> {
+    let s = &model.scenario;
+    let mut ugvs = entity("ugvs", k.t);
+    let mut ray_pts = Vec::new();
+    for v in &k.ugvs {
+        let c = if v.alive { color(0.12, 0.35, 0.8, 1.0) } else { color(0.5, 0.5, 0.5, 1.0) };
+        ugvs.cubes.push(CubePrimitive {
+            pose: pose(v.pos, 5.0),
+            size: Some(Vector3 { x: 30.0, y: 30.0, z: 10.0 }),
+            color: c,
+        });
+        if v.alive {
+            for r in rays(v.pos, s.ugv.detection_range) {
+                ray_pts.push(pt(r.a, 1.0));
+                ray_pts.push(pt(r.b, 1.0));
+            }
+        }
+    }
+    let mut ray_e = entity("rays", k.t);
+    ray_e.lines.push(line_list(ray_pts, color(1.0, 0.55, 0.0, 0.8), 1.0));
+    let mut uavs = entity("uavs", k.t);
+    let mut fp = Vec::new();
+    for v in &k.uavs {
+        let c = if v.alive { color(0.85, 0.1, 0.1, 1.0) } else { color(0.5, 0.5, 0.5, 1.0) };
+        uavs.spheres.push(SpherePrimitive {
+            pose: pose(v.pos, UAV_Z),
+            size: Some(Vector3 { x: 25.0, y: 25.0, z: 25.0 }),
+            color: c,
+        });
+        if k.phase.uavs_active() && v.alive {
+            fp.extend(square(v.pos, s.uav.footprint_width, 0.5));
+        }
+    }
+    let mut foot = entity("footprints", k.t);
+    foot.lines.push(line_list(fp, color(0.85, 0.1, 0.1, 0.7), 1.5));
+    let mut target = entity("target", k.t);
+    target.spheres.push(SpherePrimitive {
+        pose: pose(k.target, 2.0),
+        size: Some(Vector3 { x: 20.0, y: 20.0, z: 20.0 }),
+        color: color(0.8, 0.0, 0.8, 1.0),
+    });
+    vec![ugvs, ray_e, uavs, foot, target]
+}
+
+fn finite(x: f64) -> serde_json::Value {
+    if x.is_finite() {
+        serde_json::json!(x)
+    } else {
+        serde_json::Value::Null
+    }
+}
+
+fn mission_json(k: &Tick) -> Vec<u8> {
+    let (code, column) = k.phase.code();
+    let v = serde_json::json!({
+        "tick": k.tick,
+        "t": k.t,
+        "phase": k.phase.name(),
+        "phase_code": code,
+        "column": column,
+        "phi_g": finite(k.phi_g),
+        "log10_phi_g": finite(k.phi_g.log10()),
+        "gamma": finite(k.gamma),
+        "log_beta": finite(k.log_beta),
+        "gamma_a": finite(k.gamma_a),
+        "log_beta_a": finite(k.log_beta_a),
+        "min_ugv_sep_m": finite(k.min_sep_m),
+        "goal_generation": k.goal_generation,
+    });
+    v.to_string().into_bytes()
+}
+
+fn phase_message(p: Phase) -> String {
+    match p {
+        Phase::Assign => "assign: UGV goals assigned".into(),
+        Phase::Converge => "converge: UGVs drive to their guard points".into(),
+        Phase::Sweep(1) => "go: phi_g below the threshold, UAVs sweep column 1".into(),
+        Phase::Sweep(k) => format!("switch: UAVs sweep column {k}"),
+        Phase::Done => "done: every column swept".into(),
+    }
+}
+
+fn fox(e: foxglove::FoxgloveError) -> String {
+    format!("writing the MCAP file: {e}")
+}
+
+/// [`export_mcap`] of a run already read, with its model.
+pub fn export_mcap_run(run: &Run, model: &Model, out_file: &Path) -> Result<(), String> {
+    let io = |e: std::io::Error| format!("{}: {e}", out_file.display());
+    if let Some(dir) = out_file.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io)?;
+    }
+    let file = BufWriter::new(File::create(out_file).map_err(io)?);
+    let ctx = Context::new();
+    let options = McapWriteOptions::new().compression(Some(McapCompression::Lz4));
+    let writer = McapWriter::with_options(options).context(&ctx).create(file).map_err(fox)?;
+    let scene = ChannelBuilder::new("/scene").context(&ctx).build::<SceneUpdate>();
+    let events = ChannelBuilder::new("/events").context(&ctx).build::<Log>();
+    let mission = ChannelBuilder::new("/mission")
+        .message_encoding("json")
+        .schema(Schema::new("cordon.Mission", "jsonschema", MISSION_SCHEMA.as_bytes().to_vec()))
+        .context(&ctx)
+        .build_raw()
+        .map_err(fox)?;
+
+    let mut meta = BTreeMap::new();
+    meta.insert("scenario_toml".to_string(), run.header.scenario_toml.clone());
+    meta.insert("name".to_string(), run.header.name.clone());
+    meta.insert("seed".to_string(), run.header.seed.to_string());
+    meta.insert("writer".to_string(), run.header.writer.clone());
+    writer.write_metadata("cordon.run", meta).map_err(fox)?;
+
+    let every = run.header.log_every.max(1);
+    let det = detection(run, model);
+    let log_event = |t: f64, message: String| {
+        let msg = Log {
+            timestamp: Some(ts(t)),
+            level: log::Level::Info as i32,
+            message,
+            name: "cordon".into(),
+            ..Default::default()
+        };
+        events.log_with_meta(&msg, PartialMetadata::with_log_time(ns(t)));
+    };
+    let mut last_goals = usize::MAX;
+    let mut last_phase = None;
+    for (i, k) in run.ticks.iter().enumerate() {
+        let meta = PartialMetadata::with_log_time(ns(k.t));
+        mission.log_with_meta(&mission_json(k), meta);
+        let changed = last_phase != Some(k.phase);
+        if changed {
+            log_event(k.t, phase_message(k.phase));
+            last_phase = Some(k.phase);
+        }
+        if let Some(d) = det.as_ref().filter(|d| d.tick == k.tick) {
+            let by = match d.by {
+                Kind::Ugv => "UGV",
+                Kind::Uav => "UAV",
+            };
+            let col = d.column.map(|c| format!(", column {}", c + 1)).unwrap_or_default();
+            log_event(
+                k.t,
+                format!("target detected by {by} {} at ({:.1}, {:.1}) m{col}", d.agent, d.position.x, d.position.y),
+            );
+        }
+        if k.tick.is_multiple_of(every) || changed || k.goals != last_goals || i + 1 == run.ticks.len() {
+            let mut entities = tick_entities(k, model);
+            if k.goals != last_goals {
+                entities.extend(static_entities(run, k, model));
+                last_goals = k.goals;
+            }
+            scene.log_with_meta(&SceneUpdate { deletions: Vec::new(), entities }, meta);
+        }
+    }
+    let mut out = writer.close().map_err(fox)?;
+    std::io::Write::flush(&mut out).map_err(io)
+}

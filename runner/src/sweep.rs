@@ -1,0 +1,181 @@
+//! Many seeds of one scenario in process, on every core (`cordon sweep`): per-seed rows
+//! and an aggregate.
+
+use crate::inproc;
+use cordon_core::model::Model;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+/// One seed's outcome.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    pub seed: u64,
+    pub detected: bool,
+    pub by: String,
+    pub detection_time_s: f64,
+    pub go_time_s: f64,
+    pub go_lower_bound_s: f64,
+    pub sweep_end_s: f64,
+    pub columns_swept: u32,
+    pub min_coverage: f64,
+    pub min_sep_m: f64,
+    pub shell_breaches: u64,
+    pub assignment_total_m: f64,
+    pub ugv_distance_m: f64,
+    pub uav_distance_m: f64,
+    pub ticks: u64,
+}
+
+pub const CSV_HEADER: &str = "seed,detected,by,detection_time_s,go_time_s,go_lower_bound_s,go_ratio,sweep_end_s,columns_swept,min_coverage,min_sep_m,shell_breaches,assignment_total_m,ugv_distance_m,uav_distance_m,ticks";
+
+impl Row {
+    pub fn csv(&self) -> String {
+        format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            self.seed,
+            self.detected,
+            self.by,
+            self.detection_time_s,
+            self.go_time_s,
+            self.go_lower_bound_s,
+            self.go_time_s / self.go_lower_bound_s,
+            self.sweep_end_s,
+            self.columns_swept,
+            self.min_coverage,
+            self.min_sep_m,
+            self.shell_breaches,
+            self.assignment_total_m,
+            self.ugv_distance_m,
+            self.uav_distance_m,
+            self.ticks
+        )
+    }
+}
+
+/// Fly one seed (the model's scenario with `run.seed` replaced).
+pub fn one(model: &Model, seed: u64) -> Result<Row, String> {
+    let mut s = model.scenario.clone();
+    s.run.seed = seed;
+    let m = Model::new(&s)?;
+    let w = inproc::run(&m, &mut [], |_| {})?;
+    let x = &w.metrics;
+    let d = x.detection.as_ref();
+    Ok(Row {
+        seed,
+        detected: d.is_some(),
+        by: d.map_or(String::new(), |d| d.by.name().to_string()),
+        detection_time_s: d.map_or(f64::NAN, |d| d.time_s),
+        go_time_s: x.go_time_s.unwrap_or(f64::NAN),
+        go_lower_bound_s: x.go_time_lower_bound_s.unwrap_or(f64::NAN),
+        sweep_end_s: x.sweep_end_time_s.unwrap_or(f64::NAN),
+        columns_swept: x.columns_swept,
+        min_coverage: x.coverage.iter().copied().fold(f64::INFINITY, f64::min),
+        min_sep_m: x.min_ugv_separation_m,
+        shell_breaches: x.shell_breaches,
+        assignment_total_m: x.assignment_total_m.unwrap_or(f64::NAN),
+        ugv_distance_m: x.ugv_distance_m,
+        uav_distance_m: x.uav_distance_m,
+        ticks: w.tick(),
+    })
+}
+
+/// Every seed of `seeds`, `jobs` threads; rows in seed order. `progress` is called
+/// after each finished seed with the number done.
+pub fn run(model: &Model, seeds: &[u64], jobs: usize, progress: &(dyn Fn(usize) + Sync)) -> Result<Vec<Row>, String> {
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let out: Mutex<Vec<Option<Result<Row, String>>>> = Mutex::new(vec![None; seeds.len()]);
+    std::thread::scope(|sc| {
+        for _ in 0..jobs.max(1) {
+            sc.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                if i >= seeds.len() {
+                    break;
+                }
+                let r = one(model, seeds[i]);
+                if let Ok(mut o) = out.lock() {
+                    o[i] = Some(r);
+                }
+                progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+            });
+        }
+    });
+    let out = out.into_inner().map_err(|_| "a sweep worker panicked".to_string())?;
+    out.into_iter().map(|r| r.unwrap_or_else(|| Err("a seed was not run".into()))).collect()
+}
+
+/// Quantile q of finite values (linear interpolation); NaN when there are none.
+pub fn quantile(values: &[f64], q: f64) -> f64 {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let pos = q * (v.len() - 1) as f64;
+    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+    v[lo] + (v[hi] - v[lo]) * (pos - lo as f64)
+}
+
+/// The aggregate of a sweep.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Aggregate {
+    pub seeds: usize,
+    pub detection_rate: f64,
+    pub detected_by_ugv: usize,
+    pub detected_by_uav: usize,
+    pub detection_time_s: [f64; 3],
+    pub go_time_s: [f64; 3],
+    pub go_ratio: [f64; 3],
+    pub min_sep_m: f64,
+    pub shell_breaches: u64,
+    pub assignment_total_m_mean: f64,
+    pub ugv_distance_m_mean: f64,
+    pub uav_distance_m_mean: f64,
+}
+
+pub fn aggregate(rows: &[Row]) -> Aggregate {
+    let n = rows.len().max(1) as f64;
+    let q3 = |f: &dyn Fn(&Row) -> f64| {
+        let v: Vec<f64> = rows.iter().map(f).collect();
+        [quantile(&v, 0.1), quantile(&v, 0.5), quantile(&v, 0.9)]
+    };
+    let mean = |f: &dyn Fn(&Row) -> f64| rows.iter().map(f).sum::<f64>() / n;
+    Aggregate {
+        seeds: rows.len(),
+        detection_rate: rows.iter().filter(|r| r.detected).count() as f64 / n,
+        detected_by_ugv: rows.iter().filter(|r| r.by == "ugv").count(),
+        detected_by_uav: rows.iter().filter(|r| r.by == "uav").count(),
+        detection_time_s: q3(&|r| r.detection_time_s),
+        go_time_s: q3(&|r| r.go_time_s),
+        go_ratio: q3(&|r| r.go_time_s / r.go_lower_bound_s),
+        min_sep_m: rows.iter().map(|r| r.min_sep_m).fold(f64::INFINITY, f64::min),
+        shell_breaches: rows.iter().map(|r| r.shell_breaches).sum(),
+        assignment_total_m_mean: mean(&|r| r.assignment_total_m),
+        ugv_distance_m_mean: mean(&|r| r.ugv_distance_m),
+        uav_distance_m_mean: mean(&|r| r.uav_distance_m),
+    }
+}
+
+/// The aggregate as a markdown table (one row).
+pub fn markdown(label: &str, a: &Aggregate) -> (String, String) {
+    let head = "| run | seeds | detected | by ugv/uav | detection s p10/p50/p90 | go s p50 | go / bound p50 (p90) | min sep m | breaches | assignment m | UGV m | UAV m |\n| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |".to_string();
+    let row = format!(
+        "| {label} | {} | {:.0} % | {}/{} | {:.0}/{:.0}/{:.0} | {:.1} | {:.3} ({:.3}) | {:.1} | {} | {:.0} | {:.0} | {:.0} |",
+        a.seeds,
+        a.detection_rate * 100.0,
+        a.detected_by_ugv,
+        a.detected_by_uav,
+        a.detection_time_s[0],
+        a.detection_time_s[1],
+        a.detection_time_s[2],
+        a.go_time_s[1],
+        a.go_ratio[1],
+        a.go_ratio[2],
+        a.min_sep_m,
+        a.shell_breaches,
+        a.assignment_total_m_mean,
+        a.ugv_distance_m_mean,
+        a.uav_distance_m_mean
+    );
+    (head, row)
+}

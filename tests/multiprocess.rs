@@ -1,0 +1,191 @@
+//! Every vehicle its own process: `cordon run` (no --inproc) and scripts/launch.sh must
+//! reproduce the in-process run byte for byte, leave no process and no iceoryx2 file.
+
+mod common;
+
+use common::{bin, paper, root, tmpdir};
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+/// Multi-process runs share 2 cores: one test at a time.
+static SERIAL: Mutex<()> = Mutex::new(());
+
+fn lock() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+const SEED: &str = "3";
+
+fn spawn_run(dir: &Path, extra: &[&str]) -> Child {
+    let mut args: Vec<String> =
+        vec!["run".into(), paper().to_string_lossy().into(), "--seed".into(), SEED.into(), "--out".into()];
+    args.push(dir.to_string_lossy().into());
+    args.extend(["--set".into(), "run.stop_on_detection=false".into()]);
+    for e in extra {
+        args.push(e.to_string());
+    }
+    Command::new(bin("cordon"))
+        .args(&args)
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn cordon")
+}
+
+fn inproc(dir: &Path, extra: &[&str]) {
+    let mut args: Vec<String> =
+        vec!["run".into(), paper().to_string_lossy().into(), "--inproc".into(), "--seed".into(), SEED.into()];
+    args.extend(["--out".into(), dir.to_string_lossy().into(), "--set".into(), "run.stop_on_detection=false".into()]);
+    for e in extra {
+        args.push(e.to_string());
+    }
+    let out = Command::new(bin("cordon")).args(&args).current_dir(root()).output().expect("run");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+fn finish(c: Child) -> String {
+    let out = c.wait_with_output().expect("wait");
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(out.status.success(), "cordon run failed: {err}");
+    String::from_utf8_lossy(&out.stdout).to_string()
+}
+
+fn same_csvs(a: &Path, b: &Path) {
+    for f in ["agents.csv", "mission.csv"] {
+        let x = fs::read(a.join(f)).unwrap_or_else(|e| panic!("{}: {e}", a.join(f).display()));
+        let y = fs::read(b.join(f)).unwrap_or_else(|e| panic!("{}: {e}", b.join(f).display()));
+        assert!(x.len() > 10_000, "{f} too small");
+        assert!(x == y, "{f} differs: {} vs {}", a.display(), b.display());
+    }
+}
+
+/// (pid, ppid, comm) of every process.
+fn processes() -> Vec<(u32, u32, String)> {
+    let mut v = Vec::new();
+    for e in fs::read_dir("/proc").into_iter().flatten().flatten() {
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else { continue };
+        let Ok(stat) = fs::read_to_string(e.path().join("stat")) else { continue };
+        let (Some(l), Some(r)) = (stat.find('('), stat.rfind(')')) else { continue };
+        let comm = stat[l + 1..r].to_string();
+        let ppid = stat[r + 2..].split_whitespace().nth(1).and_then(|s| s.parse().ok()).unwrap_or(0);
+        v.push((pid, ppid, comm));
+    }
+    v
+}
+
+fn leftovers(run_id_part: &str) -> Vec<PathBuf> {
+    let mut v = Vec::new();
+    for d in ["/dev/shm", "/tmp/iceoryx2"] {
+        walk(Path::new(d), run_id_part, &mut v);
+    }
+    v
+}
+
+fn walk(d: &Path, needle: &str, out: &mut Vec<PathBuf>) {
+    for e in fs::read_dir(d).into_iter().flatten().flatten() {
+        let p = e.path();
+        if p.to_string_lossy().contains(needle) {
+            out.push(p.clone());
+        }
+        if p.is_dir() {
+            walk(&p, needle, out);
+        }
+    }
+}
+
+#[test]
+fn multiprocess_equals_inproc_and_leaves_nothing() {
+    let _g = lock();
+    let a = tmpdir("mp-in");
+    let b = tmpdir("mp-multi");
+    inproc(&a, &[]);
+    let child = spawn_run(&b, &[]);
+    let pid = child.id();
+    // While the run goes: 41 agent processes, children of this cordon run.
+    let start = Instant::now();
+    let mut most = 0;
+    while start.elapsed() < Duration::from_secs(30) {
+        let ps = processes();
+        let n = ps.iter().filter(|(_, pp, c)| *pp == pid && c == "cordon-agent").count();
+        most = most.max(n);
+        if most == 41 {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let stdout = finish(child);
+    assert_eq!(most, 41, "expected 41 cordon-agent processes during the run");
+    same_csvs(&a, &b);
+    let s: serde_json::Value =
+        serde_json::from_slice(&fs::read(b.join("summary.json")).expect("summary")).expect("json");
+    assert_eq!(s["mode"], "multiprocess");
+    assert_eq!(s["processes"], 43);
+    assert!(s["tick_latency_us"]["p50"].as_f64().unwrap_or(0.0) > 0.0);
+    assert!(stdout.contains("43 processes"), "{stdout}");
+    // Afterwards: none of the run's processes, no iceoryx2 file of the run.
+    let ps = processes();
+    assert!(ps.iter().all(|(_, pp, _)| *pp != pid), "a child of the run survived");
+    let left = leftovers(&format!("-{pid}"));
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
+
+#[test]
+fn multiprocess_local_nav_equals_inproc() {
+    let _g = lock();
+    let a = tmpdir("mpl-in");
+    let b = tmpdir("mpl-multi");
+    inproc(&a, &["--set", "comm.nav=\"local\""]);
+    finish(spawn_run(&b, &["--set", "comm.nav=\"local\""]));
+    same_csvs(&a, &b);
+    // and local differs from central
+    let c = tmpdir("mpl-central");
+    inproc(&c, &[]);
+    assert_ne!(fs::read(a.join("agents.csv")).ok(), fs::read(c.join("agents.csv")).ok());
+}
+
+#[test]
+fn two_runs_at_once_equal_their_solo_runs() {
+    let _g = lock();
+    let a = tmpdir("two-a");
+    let b = tmpdir("two-b");
+    let sa = tmpdir("two-solo-a");
+    let sb = tmpdir("two-solo-b");
+    inproc(&sa, &[]);
+    inproc(&sb, &["--set", "target.motion=\"evasive\""]);
+    let ca = spawn_run(&a, &[]);
+    let cb = spawn_run(&b, &["--set", "target.motion=\"evasive\""]);
+    finish(ca);
+    finish(cb);
+    same_csvs(&a, &sa);
+    same_csvs(&b, &sb);
+}
+
+#[test]
+fn launch_script_equals_inproc() {
+    let _g = lock();
+    let a = tmpdir("ls-in");
+    let b = tmpdir("ls-out");
+    inproc(&a, &[]);
+    // the script takes SCENARIO [SEED]; keep the whole mission with a scenario copy
+    let scen = b.join("paper-full.toml");
+    let text =
+        fs::read_to_string(paper()).expect("paper").replace("stop_on_detection = true", "stop_on_detection = false");
+    fs::write(&scen, text).expect("write");
+    let bin_dir = bin("cordon").parent().expect("dir").to_path_buf();
+    let out = Command::new("bash")
+        .arg(root().join("scripts/launch.sh"))
+        .arg(&scen)
+        .arg(SEED)
+        .env("CORDON_BIN", &bin_dir)
+        .env("CORDON_OUT", &b)
+        .current_dir(root())
+        .output()
+        .expect("launch.sh");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // the scenario's name differs (file stem): compare the tick data only
+    same_csvs(&a, &b);
+}
