@@ -9,7 +9,7 @@ fn mission(seed: u64, extra: &[&str]) -> cordon_world::World {
     let mut set = vec![format!("run.seed={seed}"), "run.stop_on_detection=false".to_string()];
     set.extend(extra.iter().map(|s| s.to_string()));
     let model = load::load(&common::paper(), &set).expect("paper scenario loads");
-    inproc::run(&model, &mut [], |_| {}).expect("mission runs")
+    inproc::run(&model, &mut [], |_| true).expect("mission runs")
 }
 
 fn check_full_mission(motion: &[&str]) -> Vec<String> {

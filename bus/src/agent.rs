@@ -100,13 +100,16 @@ impl AgentPort {
                 Wake::Futex { page, core }
             }
         };
+        let control = services::control_publisher(&node, spec)?;
+        let mut announcer = Announcer::new(&node, spec, id, spec.limits.agent_kind(id))?;
+        announcer.set_control_publisher(control.id().value());
         Ok(AgentPort {
             frames: FrameReader::new(services::frame_subscriber(&node, spec)?),
             globals: services::globals_subscriber(&node, spec)?,
             goals: GoalsReader::new(services::goals_subscriber(&node, spec)?),
-            control: services::control_publisher(&node, spec)?,
+            control,
             wake,
-            announcer: Announcer::new(&node, spec, id, spec.limits.agent_kind(id))?,
+            announcer,
             id,
             spec: spec.clone(),
             _node: node,

@@ -3,7 +3,8 @@
 //! * [`wire`]: the `#[repr(C)]` payloads; [`names`]: run id, service / node /
 //!   file names; [`limits`]: every iceoryx2 limit derived from `(n_ugv, n_uav)`.
 //! * Role ports for the lockstep tick protocol: [`WorldPort`],
-//!   [`CoordinatorPort`], [`AgentPort`], plus [`LifecycleWatch`] for a launcher.
+//!   [`CoordinatorPort`], [`AgentPort`], plus [`LifecycleWatch`] for a launcher;
+//!   [`AuctionPort`] for the UGV agents' auction assignment (`auction.rs`).
 //! * Two wake-up strategies behind [`WakeStrategy`] (`Events`, `Futex`).
 //! * Dead nodes and cleanup: [`cleanup_dead_nodes`], [`remove_run`],
 //!   [`run_leftovers`].
@@ -64,6 +65,7 @@
 #![warn(missing_docs)]
 
 mod agent;
+mod auction;
 mod cleanup;
 mod coordinator;
 mod domain;
@@ -71,6 +73,7 @@ mod error;
 mod frame;
 mod futex;
 mod goals;
+pub mod latency;
 mod lifecycle;
 pub mod limits;
 pub mod names;
@@ -82,6 +85,7 @@ pub mod wire;
 mod world;
 
 pub use agent::AgentPort;
+pub use auction::{AuctionPort, AuctionRound};
 pub use cleanup::{
     cleanup_dead_nodes, list_nodes, remove_run, run_leftovers, DeadNode, NodeInfo, RemoveReport, SHM_DIR,
 };
@@ -95,5 +99,5 @@ pub use lifecycle::{LifecycleWatch, ReadyReport};
 pub use limits::{Limits, MAX_AGENTS};
 pub use names::{RunId, Topic};
 pub use spec::{BusSpec, WakeStrategy, DEFAULT_SETUP_TIMEOUT, DEFAULT_SLICE, DEFAULT_WORLD_SPIN};
-pub use wire::{Control, FrameHeader, Globals, GoalsHeader, Lifecycle, VehicleState};
+pub use wire::{AuctionMsg, Control, FrameHeader, Globals, GoalsHeader, Lifecycle, VehicleState};
 pub use world::{Collected, WorldPort};

@@ -33,9 +33,14 @@ impl Announcer {
     pub(crate) fn new(node: &Node<ipc::Service>, spec: &BusSpec, id: u32, kind: u32) -> Result<Self, BusError> {
         Ok(Announcer {
             publisher: lifecycle_publisher(node, spec)?,
-            me: Lifecycle { id, kind, pid: std::process::id(), state: 0 },
+            me: Lifecycle { id, kind, pid: std::process::id(), state: 0, control_publisher: [0, 0] },
             exiting_sent: false,
         })
+    }
+
+    /// Register the control publisher this process speaks through (agents).
+    pub(crate) fn set_control_publisher(&mut self, id: u128) {
+        self.me.control_publisher = crate::wire::split_id(id);
     }
 
     pub(crate) fn announce(&mut self, state: u32) -> Result<(), BusError> {

@@ -49,6 +49,8 @@ pub const EVENT_GLOBALS: usize = 2;
 pub const EVENT_CONTROL: usize = 3;
 /// Event id emitted by iceoryx2 when a dead notifier is cleaned up (`notifier_dead_event`).
 pub const EVENT_DEAD_NOTIFIER: usize = 4;
+/// Event id: a round of the auction is complete.
+pub const EVENT_AUCTION: usize = 5;
 /// Largest event id used.
 pub const EVENT_ID_MAX: usize = 7;
 
@@ -112,12 +114,16 @@ pub struct Limits {
     pub goals: PubSubLimits,
     /// `lifecycle`: every process → world / launcher.
     pub lifecycle: PubSubLimits,
+    /// `auction`: N_ugv UGV agents → N_ugv UGV agents + coordinator.
+    pub auction: PubSubLimits,
     /// `frame.ev`: world → coordinator + N agents.
     pub frame_event: EventLimits,
     /// `globals.ev`: coordinator → N agents.
     pub globals_event: EventLimits,
     /// `world.ev`: N agents + coordinator → world.
     pub world_event: EventLimits,
+    /// `auction.ev`: N_ugv UGV agents → N_ugv UGV agents.
+    pub auction_event: EventLimits,
 }
 
 impl Limits {
@@ -180,9 +186,25 @@ impl Limits {
                 publisher_max_loaned_samples: 1,
                 max_slice_len: 1,
             },
+            // Each UGV agent sends one message per round and waits for everyone's
+            // before the next, so a connection holds at most its publisher's messages
+            // of rounds r and r + 1 and its result: 4 per publisher, i.e. room for two
+            // whole rounds of bids per subscriber. The coordinator only reads the
+            // results (the newest sample of each publisher, never lost to overflow).
+            auction: PubSubLimits {
+                max_publishers: n_ugv as usize + extra,
+                max_subscribers: n_ugv as usize + 1 + extra,
+                max_nodes: nodes,
+                history_size: 0,
+                subscriber_max_buffer_size: 4,
+                subscriber_max_borrowed_samples: 1,
+                publisher_max_loaned_samples: 1,
+                max_slice_len: 1,
+            },
             frame_event: event(1 + extra, n + 1 + extra),
             globals_event: event(1 + extra, n + 1 + extra),
             world_event: event(n + 1 + extra, 1 + extra),
+            auction_event: event(n_ugv as usize + extra, n_ugv as usize + extra),
         })
     }
 
@@ -250,13 +272,16 @@ mod tests {
             assert!(l.frame_event.max_listeners > n);
             assert!(l.globals_event.max_listeners >= n);
             assert!(l.world_event.max_notifiers > n);
-            for p in [l.frame, l.globals, l.control, l.goals, l.lifecycle] {
+            assert!(l.auction.max_publishers >= u as usize && l.auction.max_subscribers > u as usize);
+            assert!(l.auction.subscriber_max_buffer_size >= 3, "rounds r, r + 1 and the result");
+            assert!(l.auction_event.max_notifiers >= u as usize && l.auction_event.max_listeners >= u as usize);
+            for p in [l.frame, l.globals, l.control, l.goals, l.lifecycle, l.auction] {
                 assert!(p.max_nodes >= procs);
                 assert!(p.subscriber_max_buffer_size >= 1);
                 assert!(p.subscriber_max_borrowed_samples >= 1);
                 assert!(p.subscriber_max_buffer_size >= p.history_size);
             }
-            for e in [l.frame_event, l.globals_event, l.world_event] {
+            for e in [l.frame_event, l.globals_event, l.world_event, l.auction_event] {
                 assert!(e.max_nodes >= procs);
                 assert!(e.event_id_max_value >= EVENT_DEAD_NOTIFIER);
             }

@@ -86,11 +86,15 @@ pub enum Topic {
     /// event: agents + coordinator → world, "my control / globals are published"
     /// (Events strategy; also carries the dead-notifier event).
     WorldEvent,
+    /// pub/sub UGV agents → UGV agents + coordinator: `AuctionMsg` (auction assignment).
+    Auction,
+    /// event: UGV agent → UGV agents, "a round of the auction is complete" (either strategy).
+    AuctionEvent,
 }
 
 impl Topic {
     /// Every topic, in creation order.
-    pub const ALL: [Topic; 8] = [
+    pub const ALL: [Topic; 10] = [
         Topic::Frame,
         Topic::Globals,
         Topic::Control,
@@ -99,6 +103,8 @@ impl Topic {
         Topic::FrameEvent,
         Topic::GlobalsEvent,
         Topic::WorldEvent,
+        Topic::Auction,
+        Topic::AuctionEvent,
     ];
 
     /// Last component of the service name.
@@ -112,6 +118,8 @@ impl Topic {
             Topic::FrameEvent => "frame.ev",
             Topic::GlobalsEvent => "globals.ev",
             Topic::WorldEvent => "world.ev",
+            Topic::Auction => "auction",
+            Topic::AuctionEvent => "auction.ev",
         }
     }
 }
@@ -130,6 +138,8 @@ pub enum Role {
     Coordinator,
     /// Agent `id`.
     Agent(u32),
+    /// The auction port of UGV agent `id` (its own node, see `auction.rs`).
+    Auction(u32),
     /// A passive observer (launcher waiting for ready, recorder, ...).
     Observer,
     /// The short-lived node `remove_run` uses.
@@ -142,6 +152,7 @@ pub fn node_name(run: &RunId, role: Role) -> String {
         Role::World => format!("cordon/{}/world", run.0),
         Role::Coordinator => format!("cordon/{}/coordinator", run.0),
         Role::Agent(id) => format!("cordon/{}/agent/{id}", run.0),
+        Role::Auction(id) => format!("cordon/{}/auction/{id}", run.0),
         Role::Observer => format!("cordon/{}/observer/{}", run.0, std::process::id()),
         Role::Cleaner => format!("cordon/{}/cleaner/{}", run.0, std::process::id()),
     }
@@ -173,6 +184,8 @@ mod tests {
         assert_eq!(service_name(&r, Topic::Frame), "cordon/r1/frame");
         assert_eq!(service_name(&r, Topic::WorldEvent), "cordon/r1/world.ev");
         assert_eq!(node_name(&r, Role::Agent(7)), "cordon/r1/agent/7");
+        assert_eq!(node_name(&r, Role::Auction(7)), "cordon/r1/auction/7");
+        assert_eq!(service_name(&r, Topic::Auction), "cordon/r1/auction");
         assert_eq!(r.domain_prefix(), "cordon.r1.");
         assert_eq!(r.tick_page_name(), "/cordon.r1.tick");
         for t in Topic::ALL {

@@ -24,7 +24,7 @@ use crate::error::BusError;
 use crate::limits::{EventLimits, PubSubLimits, EVENT_DEAD_NOTIFIER};
 use crate::names::{service_name, Topic};
 use crate::spec::BusSpec;
-use crate::wire::{Control, FrameHeader, Globals, GoalsHeader, Lifecycle, VehicleState};
+use crate::wire::{AuctionMsg, Control, FrameHeader, Globals, GoalsHeader, Lifecycle, VehicleState};
 
 pub(crate) type FramePublisher = Publisher<ipc::Service, [VehicleState], FrameHeader>;
 pub(crate) type FrameSubscriber = Subscriber<ipc::Service, [VehicleState], FrameHeader>;
@@ -36,6 +36,8 @@ pub(crate) type GoalsPublisher = Publisher<ipc::Service, [[f64; 2]], GoalsHeader
 pub(crate) type GoalsSubscriber = Subscriber<ipc::Service, [[f64; 2]], GoalsHeader>;
 pub(crate) type LifecyclePublisher = Publisher<ipc::Service, Lifecycle, ()>;
 pub(crate) type LifecycleSubscriber = Subscriber<ipc::Service, Lifecycle, ()>;
+pub(crate) type AuctionPublisher = Publisher<ipc::Service, AuctionMsg, ()>;
+pub(crate) type AuctionSubscriber = Subscriber<ipc::Service, AuctionMsg, ()>;
 
 /// Error names (as printed by `Debug`) that mean "someone else is creating or
 /// removing this service right now".
@@ -238,6 +240,24 @@ pub(crate) fn lifecycle_subscriber(node: &Node<ipc::Service>, spec: &BusSpec) ->
     port("create lifecycle subscriber", lifecycle(node, spec)?.subscriber_builder().create())
 }
 
+fn auction(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<PubSubFactory<ipc::Service, AuctionMsg, ()>, BusError> {
+    open_pubsub!(node, spec, Topic::Auction, AuctionMsg, (), &spec.limits.auction)
+}
+
+pub(crate) fn auction_publisher(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<AuctionPublisher, BusError> {
+    port(
+        "create auction publisher",
+        auction(node, spec)?
+            .publisher_builder()
+            .max_loaned_samples(spec.limits.auction.publisher_max_loaned_samples)
+            .create(),
+    )
+}
+
+pub(crate) fn auction_subscriber(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<AuctionSubscriber, BusError> {
+    port("create auction subscriber", auction(node, spec)?.subscriber_builder().create())
+}
+
 /// Notifier on an event topic (Events strategy).
 pub(crate) fn notifier(
     node: &Node<ipc::Service>,
@@ -266,6 +286,7 @@ fn event_limits(spec: &BusSpec, topic: Topic) -> (&EventLimits, bool) {
     match topic {
         Topic::FrameEvent => (&spec.limits.frame_event, false),
         Topic::GlobalsEvent => (&spec.limits.globals_event, false),
+        Topic::AuctionEvent => (&spec.limits.auction_event, false),
         // The world learns about dead agents (once someone cleans them up).
         _ => (&spec.limits.world_event, true),
     }

@@ -13,6 +13,7 @@
 //! | `control`    | [`Control`]            | –               |
 //! | `goals`      | `[[f64; 2]]` slice     | [`GoalsHeader`] |
 //! | `lifecycle`  | [`Lifecycle`]          | –               |
+//! | `auction`    | [`AuctionMsg`]         | –               |
 
 use iceoryx2::prelude::ZeroCopySend;
 
@@ -156,6 +157,55 @@ pub struct Lifecycle {
     pub pid: u32,
     /// [`STATE_READY`] or [`STATE_EXITING`].
     pub state: u32,
+    /// Agents: the iceoryx2 id (u128, low word first) of the one control publisher
+    /// allowed to speak for this id; the world rejects controls from any other.
+    pub control_publisher: [u64; 2],
+}
+
+/// A u128 iceoryx2 port id as two words (low first) and back.
+pub fn split_id(v: u128) -> [u64; 2] {
+    [v as u64, (v >> 64) as u64]
+}
+
+/// Inverse of [`split_id`].
+pub fn join_id(w: [u64; 2]) -> u128 {
+    (w[0] as u128) | ((w[1] as u128) << 64)
+}
+
+/// [`AuctionMsg::kind`]: a bid for `object` at `amount` in `round`.
+pub const AUCTION_BID: u32 = 1;
+/// [`AuctionMsg::kind`]: the agent has nothing to bid in `round` (it holds an object).
+pub const AUCTION_NO_BID: u32 = 2;
+/// [`AuctionMsg::kind`]: the agent's final result: it holds guard point `object`
+/// ([`AUCTION_NONE`]: it is a spare) after `round` rounds and `bids` bids.
+pub const AUCTION_RESULT: u32 = 3;
+/// [`AuctionMsg::object`] of a result: no guard point (a spare).
+pub const AUCTION_NONE: u32 = u32::MAX;
+
+/// One message of the UGV agents' auction (`cordon_core::auction`). 48 bytes.
+#[repr(C)]
+#[derive(ZeroCopySend, Debug, Clone, Copy, Default, PartialEq)]
+#[type_name("cordon_bus::AuctionMsg")]
+pub struct AuctionMsg {
+    /// The goal generation the auction is for (1: the initial assignment).
+    pub generation: u32,
+    /// Bids: the round (1-based). Result: the number of rounds.
+    pub round: u32,
+    /// Publishing UGV agent (`0..n_ugv`).
+    pub agent: u32,
+    /// [`AUCTION_BID`], [`AUCTION_NO_BID`] or [`AUCTION_RESULT`].
+    pub kind: u32,
+    /// Bid: the object bid for. Result: the guard point held, or [`AUCTION_NONE`].
+    pub object: u32,
+    /// Explicit padding, always 0.
+    pub _pad: u32,
+    /// Bid: the price offered (0 otherwise).
+    pub amount: f64,
+    /// Digest of the sender's replicated state the message was computed from (bids:
+    /// after round - 1; result: the final state). Equal in every replica.
+    pub digest: u64,
+    /// Result: the number of bids of the whole auction (0 otherwise).
+    pub bids: u64,
 }
 
 #[cfg(test)]
@@ -169,7 +219,9 @@ mod tests {
         assert_eq!(core::mem::size_of::<Globals>(), 64);
         assert_eq!(core::mem::size_of::<Control>(), 32);
         assert_eq!(core::mem::size_of::<GoalsHeader>(), 8);
-        assert_eq!(core::mem::size_of::<Lifecycle>(), 16);
+        assert_eq!(core::mem::size_of::<Lifecycle>(), 32);
+        assert_eq!(core::mem::size_of::<AuctionMsg>(), 48);
+        assert_eq!(join_id(split_id(u128::MAX - 7)), u128::MAX - 7);
     }
 
     #[test]

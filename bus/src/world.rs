@@ -37,6 +37,9 @@ pub struct Collected {
     pub globals_missing: bool,
     /// Time spent inside `collect`.
     pub waited: Duration,
+    /// Controls rejected because they did not come from the publisher the agent
+    /// registered in its ready announcement: (claimed id, actual publisher id).
+    pub rogue: Vec<(u32, u128)>,
 }
 
 impl Collected {
@@ -68,6 +71,8 @@ pub struct WorldPort {
     watch: LifecycleWatch,
     announcer: Announcer,
     expected: Vec<bool>,
+    /// The control publisher each agent registered when it announced ready.
+    registered: Vec<Option<u128>>,
     need_globals: bool,
     /// Core leaders of the last published frame (Futex with pinning).
     leaders: Vec<u32>,
@@ -102,6 +107,7 @@ impl WorldPort {
             watch: LifecycleWatch::with_node(&node, spec)?,
             announcer: Announcer::new(&node, spec, 0, KIND_WORLD)?,
             expected: vec![true; spec.n_agents() as usize],
+            registered: vec![None; spec.n_agents() as usize],
             need_globals: true,
             leaders: Vec::new(),
             spec: spec.clone(),
@@ -123,7 +129,11 @@ impl WorldPort {
     /// ready, or the deadline passed. Returns the report either way.
     pub fn wait_ready(&mut self, expect_coordinator: bool, deadline: Instant) -> Result<ReadyReport, BusError> {
         let announcer = &self.announcer;
-        self.watch.wait_ready_with(expect_coordinator, deadline, || announcer.housekeep())
+        let report = self.watch.wait_ready_with(expect_coordinator, deadline, || announcer.housekeep())?;
+        for (r, a) in self.registered.iter_mut().zip(&report.agents) {
+            *r = a.map(|l| crate::wire::join_id(l.control_publisher)).filter(|&p| p != 0);
+        }
+        Ok(report)
     }
 
     /// The newest goal set received so far (non-blocking).
@@ -251,6 +261,7 @@ impl WorldPort {
         }
         let mut controls = vec![None; n];
         let mut globals = None;
+        let mut rogue = Vec::new();
         let mut outstanding = self.target();
         let mut may_spin = !self.spec.world_spin.is_zero();
         loop {
@@ -261,6 +272,11 @@ impl WorldPort {
             while let Some(s) = self.controls.receive().map_err(|e| BusError::iox("receive control", e))? {
                 let c = s.payload();
                 let id = c.id as usize;
+                let from = s.header().publisher_id().value();
+                if id < n && self.registered[id].is_some_and(|p| p != from) {
+                    rogue.push((c.id, from));
+                    continue;
+                }
                 if c.tick == tick && id < n && self.expected[id] && controls[id].is_none() {
                     controls[id] = Some(c.value);
                     outstanding -= 1;
@@ -321,6 +337,7 @@ impl WorldPort {
             globals,
             missing,
             waited: start.elapsed(),
+            rogue,
         })
     }
 }

@@ -33,6 +33,15 @@ enum Cmd {
         /// Multi-process wake-up strategy: futex (fast) or events (iceoryx2 events, naive).
         #[arg(long, default_value = "futex")]
         strategy: String,
+        /// How long the world waits for a silent agent before it is lost as hung, ms.
+        #[arg(long, default_value_t = 2000)]
+        tick_deadline_ms: u64,
+        /// How long the world waits for every process to come up, s.
+        #[arg(long, default_value_t = 60)]
+        ready_timeout_s: u64,
+        /// Test hook: run a misbehaving agent in place of one (KIND:ID:MODE[:ARG]).
+        #[arg(long, hide = true)]
+        zoo: Vec<String>,
         /// Override a scenario key: section.key=value (TOML value syntax). Repeatable.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
@@ -50,6 +59,25 @@ enum Cmd {
         #[arg(long)]
         jobs: Option<usize>,
         /// Output directory [default: runs/sweep-<name>/].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Remove whatever crashed runs left in /dev/shm and /tmp/iceoryx2 (runs whose
+    /// processes are all gone; a live run is never touched).
+    Clean,
+    /// Redraw the figures of a run directory (into RUN_DIR/figures/).
+    Plot { run_dir: PathBuf },
+    /// Rebuild the CSVs (--format csv) or write an MCAP file for Foxglove (--format mcap)
+    /// from RUN_DIR/run.bin.
+    Export {
+        run_dir: PathBuf,
+        #[arg(long, value_enum)]
+        format: ExportFormat,
+        /// CSV: one row every N ticks [default: the run's log_every].
+        #[arg(long)]
+        every: Option<u64>,
+        /// CSV: output directory [default: RUN_DIR/export]; MCAP: output file
+        /// [default: RUN_DIR/run.mcap].
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -72,6 +100,12 @@ enum Cmd {
     },
 }
 
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ExportFormat {
+    Csv,
+    Mcap,
+}
+
 #[derive(Subcommand)]
 enum BenchCmd {
     /// Whole in-process missions, one after another on one core: ticks/s and wall time.
@@ -86,10 +120,12 @@ enum BenchCmd {
     },
 }
 
-/// Exit code 2: bad input (scenario, arguments); 1: the run failed.
+/// Exit code 2: bad input (scenario, arguments); 1: the run failed; 130: stopped by
+/// SIGINT / SIGTERM (the files are complete up to the last tick).
 enum Failure {
     Input(String),
     Run(String),
+    Interrupted,
 }
 
 fn main() -> ExitCode {
@@ -99,8 +135,19 @@ fn main() -> ExitCode {
         .init();
     let cli = Cli::parse();
     let r = match cli.cmd {
-        Cmd::Run { scenario, seed, out, inproc, strategy, set } => run(&scenario, seed, out, inproc, &strategy, set),
+        Cmd::Run { scenario, seed, out, inproc, strategy, tick_deadline_ms, ready_timeout_s, zoo, set } => {
+            let world_args = vec![
+                "--tick-deadline-ms".to_string(),
+                tick_deadline_ms.to_string(),
+                "--ready-timeout-s".to_string(),
+                ready_timeout_s.to_string(),
+            ];
+            run(&scenario, seed, out, inproc, &strategy, set, &zoo, world_args)
+        }
         Cmd::Check { scenario, seed, set, resolved } => check(&scenario, seed, &set, resolved.as_deref()),
+        Cmd::Plot { run_dir } => plot(&run_dir),
+        Cmd::Clean => clean(),
+        Cmd::Export { run_dir, format, every, out } => export(&run_dir, format, every, out),
         Cmd::Sweep { scenario, seeds, set, jobs, out } => sweep(&scenario, &seeds, set, jobs, out),
         Cmd::Bench { what: BenchCmd::Mission { scenario, seeds, set } } => bench_mission(&scenario, &seeds, set),
     };
@@ -114,6 +161,10 @@ fn main() -> ExitCode {
             eprintln!("error: {m}");
             ExitCode::from(1)
         }
+        Err(Failure::Interrupted) => {
+            eprintln!("interrupted: the run directory is complete up to the last tick");
+            ExitCode::from(130)
+        }
     }
 }
 
@@ -124,6 +175,7 @@ fn model(path: &Path, seed: Option<u64>, mut set: Vec<String>) -> Result<Model, 
     load::load(path, &set).map_err(|e| Failure::Input(e.to_string()))
 }
 
+#[allow(clippy::too_many_arguments)]
 fn run(
     path: &Path,
     seed: Option<u64>,
@@ -131,26 +183,65 @@ fn run(
     inproc: bool,
     strategy: &str,
     set: Vec<String>,
+    zoo: &[String],
+    world_args: Vec<String>,
 ) -> Result<(), Failure> {
     let model = model(path, seed, set)?;
     let s = &model.scenario;
     let dir = out.unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-s{}", s.run.name, s.run.seed)));
     if !inproc {
-        return run_multiprocess(&model, &dir, strategy);
+        return run_multiprocess(&model, &dir, strategy, zoo, world_args);
     }
     std::fs::create_dir_all(&dir).map_err(|e| Failure::Run(format!("{}: {e}", dir.display())))?;
     write_resolved(&dir, &model).map_err(Failure::Run)?;
     let mut log = CsvLog::create(&dir, s.run.log_every).map_err(Failure::Run)?;
+    let mut bin = cordon_record::RunBinWriter::create(&dir, &model).map_err(Failure::Run)?;
     let start = Instant::now();
-    let world = inproc::run(&model, &mut [&mut log], |_| {}).map_err(Failure::Run)?;
+    let max_ticks = (s.run.max_time / s.run.dt).ceil() as u64;
+    let pb = progress_bar(max_ticks, &format!("{}-s{}", s.run.name, s.run.seed));
+    cordon_runner::signals::install();
+    let world = inproc::run(&model, &mut [&mut log, &mut bin], |w| {
+        if w.tick() % 200 == 0 {
+            pb.set_position(w.tick());
+        }
+        !cordon_runner::signals::stop_requested()
+    })
+    .map_err(Failure::Run)?;
+    let interrupted = cordon_runner::signals::stop_requested();
+    pb.finish_and_clear();
     log.finish().map_err(Failure::Run)?;
-    let summary = Summary::new(&model, &world.metrics, "inproc", start.elapsed().as_secs_f64());
+    bin.finish(world.metrics.detection.as_ref()).map_err(Failure::Run)?;
+    let mut summary = Summary::new(&model, &world, "inproc", start.elapsed().as_secs_f64());
+    summary.interrupted = interrupted;
     summary.write(&dir).map_err(Failure::Run)?;
+    figures(&dir);
     println!("{}", one_line(&summary, &dir));
+    if interrupted {
+        return Err(Failure::Interrupted);
+    }
     Ok(())
 }
 
-fn run_multiprocess(model: &Model, dir: &Path, strategy: &str) -> Result<(), Failure> {
+/// `KIND:ID:MODE[:ARG]` (test hook) -> (kind, id, "--mode MODE [--arg ARG]").
+fn parse_zoo(z: &str) -> Option<(String, usize, String)> {
+    let mut it = z.splitn(4, ':');
+    let (kind, id, mode) = (it.next()?, it.next()?.parse().ok()?, it.next()?);
+    let arg = it.next().map(|a| format!(" --arg {a}")).unwrap_or_default();
+    Some((kind.to_string(), id, format!("--mode {mode}{arg}")))
+}
+
+fn run_multiprocess(
+    model: &Model,
+    dir: &Path,
+    strategy: &str,
+    zoo: &[String],
+    world_args: Vec<String>,
+) -> Result<(), Failure> {
+    for z in zoo {
+        if parse_zoo(z).is_none() {
+            return Err(Failure::Input(format!("--zoo {z:?}: expected KIND:ID:MODE[:ARG]")));
+        }
+    }
     let strategy = strategy.parse().map_err(|e: cordon_bus::BusError| Failure::Input(format!("--strategy: {e}")))?;
     let bin_dir = std::env::current_exe()
         .ok()
@@ -162,8 +253,16 @@ fn run_multiprocess(model: &Model, dir: &Path, strategy: &str) -> Result<(), Fai
         run_id: launch::default_run_id(model),
         strategy,
         grace: std::time::Duration::from_secs(2),
+        zoo: zoo.iter().filter_map(|z| parse_zoo(z)).collect(),
+        world_args,
     };
-    launch::launch(model, &opts).map_err(Failure::Run)?;
+    if let Err(e) = launch::launch(model, &opts) {
+        if e == launch::Interrupted.to_string() {
+            return Err(Failure::Interrupted);
+        }
+        return Err(Failure::Run(e));
+    }
+    figures(dir);
     let text =
         std::fs::read_to_string(dir.join("summary.json")).map_err(|e| Failure::Run(format!("summary.json: {e}")))?;
     let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| Failure::Run(format!("summary.json: {e}")))?;
@@ -184,6 +283,13 @@ fn run_multiprocess(model: &Model, dir: &Path, strategy: &str) -> Result<(), Fai
         dir.display()
     );
     Ok(())
+}
+
+/// Draw the run's figures; a plotting problem is a warning, never a failed run.
+fn figures(dir: &Path) {
+    if let Err(e) = cordon_record::plot_run(dir) {
+        eprintln!("warning: figures: {e}");
+    }
 }
 
 fn opt(v: Option<f64>) -> String {
@@ -264,7 +370,7 @@ fn bench_mission(path: &Path, seeds: &str, set: Vec<String>) -> Result<(), Failu
     let start = Instant::now();
     for m in &models {
         let t0 = Instant::now();
-        let w = inproc::run(m, &mut [], |_| {}).map_err(Failure::Run)?;
+        let w = inproc::run(m, &mut [], |_| true).map_err(Failure::Run)?;
         ticks += w.tick();
         rows.push((m.scenario.run.seed, w.tick(), t0.elapsed().as_secs_f64()));
     }
@@ -326,5 +432,85 @@ fn sweep(path: &Path, seeds: &str, set: Vec<String>, jobs: Option<usize>, out: O
         start.elapsed().as_secs_f64(),
         dir.display()
     );
+    Ok(())
+}
+
+fn plot(dir: &Path) -> Result<(), Failure> {
+    if !dir.join("run.bin").exists() {
+        return Err(Failure::Input(format!("{}: no run.bin here (not a run directory?)", dir.display())));
+    }
+    let files = cordon_record::plot_run(dir).map_err(Failure::Run)?;
+    for f in files {
+        println!("{}", f.display());
+    }
+    Ok(())
+}
+
+fn export(dir: &Path, format: ExportFormat, every: Option<u64>, out: Option<PathBuf>) -> Result<(), Failure> {
+    if !dir.join("run.bin").exists() {
+        return Err(Failure::Input(format!("{}: no run.bin here (not a run directory?)", dir.display())));
+    }
+    if every == Some(0) {
+        return Err(Failure::Input("--every: allowed >= 1 tick".into()));
+    }
+    let done = match format {
+        ExportFormat::Csv => {
+            let out = out.unwrap_or_else(|| dir.join("export"));
+            std::fs::create_dir_all(&out).map_err(|e| Failure::Run(format!("{}: {e}", out.display())))?;
+            cordon_record::export_csv(dir, every, &out)
+        }
+        ExportFormat::Mcap => cordon_record::export_mcap(dir, &out.unwrap_or_else(|| dir.join("run.mcap"))),
+    }
+    .map_err(Failure::Run)?;
+    if let Some(t) = &done.truncated {
+        eprintln!("warning: {t}");
+    }
+    for f in done.files {
+        println!("{}", f.display());
+    }
+    Ok(())
+}
+
+/// Run ids that have files in /dev/shm or /tmp/iceoryx2 (names `cordon.RUN.*`).
+fn stale_run_ids() -> Vec<String> {
+    let mut ids = std::collections::BTreeSet::new();
+    let mut dirs = vec![PathBuf::from(cordon_bus::SHM_DIR), PathBuf::from("/tmp/iceoryx2")];
+    while let Some(d) = dirs.pop() {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                dirs.push(p.clone());
+            }
+            let name = e.file_name().to_string_lossy().to_string();
+            if let Some(rest) = name.strip_prefix("cordon.") {
+                if let Some((run, _)) = rest.split_once('.') {
+                    ids.insert(run.to_string());
+                }
+            }
+        }
+    }
+    ids.into_iter().collect()
+}
+
+fn clean() -> Result<(), Failure> {
+    let mut removed = 0;
+    for id in stale_run_ids() {
+        let Ok(run) = cordon_bus::RunId::new(&id) else { continue };
+        match cordon_bus::remove_run(&run) {
+            Ok(r) => {
+                removed += 1;
+                println!(
+                    "removed run {id}: {} dead nodes, {} services, {} files",
+                    r.dead_nodes.len(),
+                    r.services_removed.len(),
+                    r.swept.len() + usize::from(r.tick_page_removed)
+                );
+            }
+            Err(e) => println!("kept run {id}: {e}"),
+        }
+    }
+    if removed == 0 {
+        println!("nothing to clean");
+    }
     Ok(())
 }

@@ -19,6 +19,10 @@ pub struct Coordinator {
     model: Model,
     goals: Goals,
     assignment: Option<Assignment>,
+    /// `holder[p]`: the UGV holding guard point p, None for a fence gap.
+    holder: Vec<Option<usize>>,
+    /// UGVs seen lost (alive = false in a frame).
+    lost: Vec<bool>,
     phase: Phase,
 }
 
@@ -28,6 +32,8 @@ impl Coordinator {
             model: model.clone(),
             goals: Goals { generation: 0, points: Vec::new() },
             assignment: None,
+            holder: Vec::new(),
+            lost: vec![false; model.n_ugv()],
             phase: Phase::Assign,
         }
     }
@@ -38,6 +44,18 @@ impl Coordinator {
         let ugv: Vec<V2> = frame0.ugvs.iter().map(|v| v.pos).collect();
         let points = &self.model.partition.guard_points;
         let cost = assignment::distance_matrix(points, &ugv);
+        let a = self.solve(&cost)?;
+        let mut goals = ugv.clone();
+        for (p, &v) in a.vehicle_of_point.iter().enumerate() {
+            goals[v] = points[p];
+        }
+        self.holder = a.vehicle_of_point.iter().map(|&v| Some(v)).collect();
+        self.goals = Goals { generation: self.goals.generation + 1, points: goals };
+        self.assignment = Some(a);
+        Ok(&self.goals)
+    }
+
+    fn solve(&self, cost: &[Vec<f64>]) -> Result<Assignment, String> {
         let a = match self.model.scenario.ugv.assignment {
             AssignmentKind::Hungarian => assignment::hungarian(&cost),
             AssignmentKind::Bottleneck => assignment::bottleneck(&cost),
@@ -47,13 +65,50 @@ impl Coordinator {
             }
         }
         .map_err(|e| e.to_string())?;
-        let mut goals = ugv.clone();
-        for (p, &v) in a.vehicle_of_point.iter().enumerate() {
-            goals[v] = points[p];
+        Ok(a)
+    }
+
+    /// A UGV was lost (its frame entry says not alive): re-run the assignment over the
+    /// UGVs still alive, from where they are now, so a spare takes the orphaned guard
+    /// point. Without enough UGVs the others keep their points and the orphan is a
+    /// fence gap (no go while a gap is open). Bumps the goal generation either way.
+    fn reassign(&mut self, frame: &Frame) {
+        let points = &self.model.partition.guard_points;
+        let alive: Vec<usize> = (0..frame.ugvs.len()).filter(|&i| frame.ugvs[i].alive).collect();
+        let mut goals = self.goals.points.clone();
+        for (i, v) in frame.ugvs.iter().enumerate() {
+            if !v.alive {
+                goals[i] = v.pos;
+            }
+        }
+        if alive.len() >= points.len() {
+            let pos: Vec<V2> = alive.iter().map(|&i| frame.ugvs[i].pos).collect();
+            let cost = assignment::distance_matrix(points, &pos);
+            // Hungarian on the current positions: UGVs already on their point cost 0.
+            if let Ok(a) = assignment::hungarian(&cost) {
+                for &i in &alive {
+                    goals[i] = frame.ugvs[i].pos;
+                }
+                self.holder = a.vehicle_of_point.iter().map(|&k| Some(alive[k])).collect();
+                for (p, h) in self.holder.iter().enumerate() {
+                    if let Some(i) = h {
+                        goals[*i] = points[p];
+                    }
+                }
+            }
+        } else {
+            for h in self.holder.iter_mut() {
+                if h.is_some_and(|i| !frame.ugvs[i].alive) {
+                    *h = None;
+                }
+            }
         }
         self.goals = Goals { generation: self.goals.generation + 1, points: goals };
-        self.assignment = Some(a);
-        Ok(&self.goals)
+    }
+
+    /// Every guard point is held by a UGV that is alive.
+    pub fn fence_complete(&self) -> bool {
+        self.holder.iter().all(|h| h.is_some_and(|i| !self.lost[i]))
     }
 
     pub fn goals(&self) -> &Goals {
@@ -66,6 +121,16 @@ impl Coordinator {
 
     /// The globals of tick `frame.tick`, and the phase decided on this frame.
     pub fn step(&mut self, frame: &Frame) -> Globals {
+        let newly_lost: Vec<usize> = (0..frame.ugvs.len())
+            .filter(|&i| !frame.ugvs[i].alive && !self.lost.get(i).copied().unwrap_or(true))
+            .collect();
+        if !newly_lost.is_empty() {
+            for &i in &newly_lost {
+                self.lost[i] = true;
+            }
+            self.reassign(frame);
+        }
+        let fence_complete = self.fence_complete();
         let m = &self.model;
         let ugv_pos: Vec<V2> = frame.ugvs.iter().map(|v| v.pos).collect();
         let alive: Vec<bool> = frame.ugvs.iter().map(|v| v.alive).collect();
@@ -79,9 +144,8 @@ impl Coordinator {
         let lu = m.uav.nav.length_unit;
         let gamma_a = m.formation.gamma(&uav_pos, lu, None);
         let (log_beta_a, _) = global_log_beta(&uav_pos, &ualive, &m.uav.nav.shell, lu);
-        let all_alive = alive.iter().all(|a| *a);
-        let ybar = mean(uav_pos.iter().copied()).y;
-        self.phase = m.switching.next(self.phase, phi_g, all_alive, ybar);
+        let ybar = mean(frame.uavs.iter().filter(|v| v.alive).map(|v| v.pos)).y;
+        self.phase = m.switching.next(self.phase, phi_g, fence_complete, ybar);
         Globals {
             tick: frame.tick,
             gamma: t.gamma,

@@ -14,6 +14,10 @@ pub enum AssignError {
     TooFewVehicles { points: usize, vehicles: usize },
     /// A cost was NaN or infinite.
     NonFiniteCost { row: usize, col: usize },
+    /// A matching that is not one distinct vehicle per point.
+    NotAMatching { detail: String },
+    /// The auction rejected a round or did not end (see [`crate::auction`]).
+    Auction(crate::auction::RoundError),
 }
 
 impl std::fmt::Display for AssignError {
@@ -23,6 +27,8 @@ impl std::fmt::Display for AssignError {
                 write!(f, "{points} guard points but only {vehicles} vehicles")
             }
             AssignError::NonFiniteCost { row, col } => write!(f, "non-finite cost at ({row}, {col})"),
+            AssignError::NotAMatching { detail } => write!(f, "not an assignment: {detail}"),
+            AssignError::Auction(e) => e.fmt(f),
         }
     }
 }
@@ -42,7 +48,8 @@ pub fn distance_matrix(points: &[V2], vehicles: &[V2]) -> Vec<Vec<f64>> {
     points.iter().map(|p| vehicles.iter().map(|v| (p - v).norm()).collect()).collect()
 }
 
-fn check(cost: &[Vec<f64>]) -> Result<(usize, usize), AssignError> {
+/// `(rows, cols)` of a valid cost matrix: rows <= cols, every cost finite.
+pub(crate) fn check(cost: &[Vec<f64>]) -> Result<(usize, usize), AssignError> {
     let rows = cost.len();
     let cols = cost.first().map_or(0, |r| r.len());
     if rows > cols {
@@ -66,6 +73,24 @@ fn finish(cost: &[Vec<f64>], vehicle_of_point: Vec<usize>) -> Assignment {
         max = max.max(cost[p][v]);
     }
     Assignment { vehicle_of_point, total, max }
+}
+
+/// The [`Assignment`] `vehicle_of_point` makes for `cost` (total and max), after
+/// checking that it gives every point its own vehicle. For matchings computed elsewhere
+/// (the agents' auction).
+pub fn evaluate(cost: &[Vec<f64>], vehicle_of_point: Vec<usize>) -> Result<Assignment, AssignError> {
+    let (rows, cols) = check(cost)?;
+    if vehicle_of_point.len() != rows {
+        let detail = format!("{} vehicles for {rows} points", vehicle_of_point.len());
+        return Err(AssignError::NotAMatching { detail });
+    }
+    let mut used = vec![false; cols];
+    for (p, &v) in vehicle_of_point.iter().enumerate() {
+        if v >= cols || std::mem::replace(&mut used[v], true) {
+            return Err(AssignError::NotAMatching { detail: format!("point {p}: vehicle {v} is not free") });
+        }
+    }
+    Ok(finish(cost, vehicle_of_point))
 }
 
 /// Minimum-total assignment: the paper's Hungarian algorithm (Kuhn–Munkres, O(n^3)).

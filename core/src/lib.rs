@@ -14,11 +14,13 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod assignment;
+pub mod auction;
 pub mod collision;
 pub mod coverage;
 pub mod flocking;
 pub mod frame;
 pub mod geometry;
+pub mod grid;
 pub mod init;
 pub mod model;
 pub mod navigation;

@@ -3,7 +3,9 @@
 //!
 //! ```text
 //! Assign -> Converge -> Sweep(1) -> ... -> Sweep(K) -> Done
-//! go:     phi_g < go_threshold and every UGV alive
+//! go:     phi_g < go_threshold and every guard point held by a live UGV (DESIGN 2.4
+//!         says "every UGV alive"; with a spare that took over a lost UGV's point the
+//!         fence is complete although a UGV is lost)
 //! switch: C_k = s_k * ybar - (s_k * y_edge_k + m) > 0,  y_edge_k = y_max if s_k = +1 else y_min
 //! ```
 
@@ -107,10 +109,10 @@ impl Switching {
     }
 
     /// The phase of this tick given the previous one and this tick's state.
-    pub fn next(&self, phase: Phase, phi_g: f64, all_ugvs_alive: bool, uav_mean_y: f64) -> Phase {
+    pub fn next(&self, phase: Phase, phi_g: f64, fence_complete: bool, uav_mean_y: f64) -> Phase {
         match phase {
             Phase::Assign => Phase::Converge,
-            Phase::Converge if phi_g < self.go_threshold && all_ugvs_alive => Phase::Sweep(1),
+            Phase::Converge if phi_g < self.go_threshold && fence_complete => Phase::Sweep(1),
             Phase::Sweep(k) if self.condition(k, uav_mean_y) > 0.0 => {
                 if (k as usize) < self.columns.len() {
                     Phase::Sweep(k + 1)

@@ -194,7 +194,9 @@ fn tick_entities(k: &Tick, model: &Model) -> Vec<SceneEntity> {
         }
     }
     let mut foot = entity("footprints", k.t);
-    foot.lines.push(line_list(fp, color(0.85, 0.1, 0.1, 0.7), 1.5));
+    if !fp.is_empty() {
+        foot.lines.push(line_list(fp, color(0.85, 0.1, 0.1, 0.7), 1.5));
+    }
     let mut target = entity("target", k.t);
     target.spheres.push(SpherePrimitive {
         pose: pose(k.target, 2.0),

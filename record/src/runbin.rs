@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! file    = magic "CORDONRB" (8 bytes) | format version (u32 LE) | record(header) | record(tick)* | record(end)?
-//! record  = length n (u32 LE) | n bytes of codec (bincode 2, see codec.rs)
+//! record  = length n (u32 LE) | n bytes encoded by codec.rs
 //! header  = scenario TOML (model.scenario.to_toml()), name, seed, dt [s], log_every,
 //!           n_ugv, n_uav, n_guard, writer ("cordon-record <version>")
 //! tick    = tick, t [s], frame phase and globals phase (Phase::code pairs), phi_g, gamma,

@@ -16,8 +16,14 @@ use cordon_world::output::{Recorder, TickView};
 use cordon_world::{Controls, World};
 
 /// Fly one whole mission in this process; every tick goes to each recorder.
+/// `on_tick(world)` runs after every tick (progress, fault injection in tests); it
+/// returns false to stop the run early (an interrupted run).
 /// Returns the final world (its `metrics` hold the summary's numbers).
-pub fn run(model: &Model, recorders: &mut [&mut dyn Recorder], mut on_tick: impl FnMut(u64)) -> Result<World, String> {
+pub fn run(
+    model: &Model,
+    recorders: &mut [&mut dyn Recorder],
+    mut on_tick: impl FnMut(&mut World) -> bool,
+) -> Result<World, String> {
     let init = initial_state(&model.scenario)?;
     let mut world = World::new(model, &init);
     let mut coordinator = Coordinator::new(model);
@@ -29,6 +35,10 @@ pub fn run(model: &Model, recorders: &mut [&mut dyn Recorder], mut on_tick: impl
     loop {
         let frame = world.frame();
         let globals = coordinator.step(&frame);
+        if coordinator.goals().generation != world.goals().generation {
+            world.set_goals(coordinator.goals());
+        }
+        let goals = world.goals().clone();
         for (i, a) in ugvs.iter_mut().enumerate() {
             let g = a.needs_globals().then_some(&globals);
             controls.ugv[i] = a.step(&frame, g, goals.points[i]);
@@ -49,8 +59,7 @@ pub fn run(model: &Model, recorders: &mut [&mut dyn Recorder], mut on_tick: impl
         for r in recorders.iter_mut() {
             r.record(&view)?;
         }
-        on_tick(frame.tick);
-        if done {
+        if !on_tick(&mut world) || done {
             return Ok(world);
         }
     }

@@ -8,7 +8,7 @@
 
 use cordon_bus::{remove_run, RunId, WakeStrategy};
 use cordon_core::model::Model;
-use std::os::unix::process::CommandExt;
+use std::os::unix::process::{CommandExt, ExitStatusExt};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus};
 use std::time::{Duration, Instant};
@@ -24,6 +24,11 @@ pub struct LaunchOpts {
     pub strategy: WakeStrategy,
     /// Grace period between the world's exit and SIGTERM to the rest.
     pub grace: Duration,
+    /// Test hook: replace agents by misbehaving ones, `(kind, id, zoo args)`, e.g.
+    /// `("ugv", 5, "crash-at 1200")` runs `cordon-zoo --mode crash-at --arg 1200`.
+    pub zoo: Vec<(String, usize, String)>,
+    /// Extra arguments for the world (e.g. `--tick-deadline-ms 500`).
+    pub world_args: Vec<String>,
 }
 
 /// A spawned child and what it is.
@@ -62,6 +67,7 @@ fn signal_group(pgid: i32, sig: i32) {
 
 /// Spawn the run, wait for the world, clean up. Returns the number of processes.
 pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, String> {
+    crate::signals::install();
     std::fs::create_dir_all(&opts.out).map_err(|e| format!("{}: {e}", opts.out.display()))?;
     // Every process reads the very same resolved scenario.
     let scenario = opts.out.join("resolved.toml");
@@ -78,22 +84,28 @@ pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, String> {
     let mut procs: Vec<Proc> = Vec::new();
     let mut w = command(&opts.bin_dir, "cordon-world", None);
     common(&mut w);
-    w.arg("--out").arg(&opts.out);
+    w.arg("--out").arg(&opts.out).args(&opts.world_args);
     let world = w.spawn().map_err(|e| format!("spawning {}: {e}", opts.bin_dir.join("cordon-world").display()))?;
     let pgid = world.id() as i32;
     procs.push(Proc { name: "world".into(), child: world });
     let spawn_rest = |procs: &mut Vec<Proc>| -> Result<(), String> {
         let mut c = command(&opts.bin_dir, "cordon-coordinator", Some(pgid));
         common(&mut c);
+        c.arg("--world-pid").arg(pgid.to_string());
         procs.push(Proc {
             name: "coordinator".into(),
             child: c.spawn().map_err(|e| format!("spawning the coordinator: {e}"))?,
         });
         for (kind, n) in [("ugv", model.n_ugv()), ("uav", model.n_uav())] {
             for id in 0..n {
-                let mut a = command(&opts.bin_dir, "cordon-agent", Some(pgid));
+                let zoo = opts.zoo.iter().find(|(k, i, _)| k == kind && *i == id);
+                let mut a =
+                    command(&opts.bin_dir, if zoo.is_some() { "cordon-zoo" } else { "cordon-agent" }, Some(pgid));
                 common(&mut a);
-                a.arg("--kind").arg(kind).arg("--id").arg(id.to_string());
+                a.arg("--kind").arg(kind).arg("--id").arg(id.to_string()).arg("--world-pid").arg(pgid.to_string());
+                if let Some((_, _, mode)) = zoo {
+                    a.args(mode.split_whitespace());
+                }
                 let child = a.spawn().map_err(|e| format!("spawning agent {kind} {id}: {e}"))?;
                 procs.push(Proc { name: format!("agent {kind} {id}"), child });
             }
@@ -112,20 +124,74 @@ pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, String> {
     // The rest: grace, SIGTERM, SIGKILL, reap.
     stop_all(&mut procs, pgid, opts.grace);
     let _ = remove_run(&run);
-    let status = result?;
+    let (status, deaths) = result?;
+    if crate::signals::stop_requested() {
+        return Err(Interrupted.to_string());
+    }
     if status.success() {
-        Ok(n)
-    } else {
-        Err(format!("the world process failed ({status}); see its message above"))
+        return Ok(n);
+    }
+    let mut msg = match status.signal() {
+        Some(sig) => format!("the world process was killed by signal {sig}"),
+        None => format!("the world process failed ({status}); see its message above"),
+    };
+    if !deaths.is_empty() {
+        msg.push_str(&format!("; died before it: {}", deaths.join(", ")));
+    }
+    Err(msg)
+}
+
+/// The message `launch` returns when SIGINT / SIGTERM stopped the run.
+pub struct Interrupted;
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("interrupted")
     }
 }
 
-fn wait_world(procs: &mut [Proc]) -> Result<ExitStatus, String> {
+fn describe(name: &str, s: ExitStatus) -> String {
+    match s.signal() {
+        Some(sig) => format!("{name} (killed by signal {sig})"),
+        None => format!("{name} ({s})"),
+    }
+}
+
+/// Wait for the world; reap every other child as it exits (so a killed agent is
+/// seen dead at once, not as a zombie) and remember who died abnormally. SIGINT /
+/// SIGTERM to the launcher are passed to the world, which ends the run cleanly.
+fn wait_world(procs: &mut [Proc]) -> Result<(ExitStatus, Vec<String>), String> {
+    let mut deaths = Vec::new();
+    let mut reaped = vec![false; procs.len()];
+    let mut forwarded = false;
     loop {
+        if crate::signals::stop_requested() && !forwarded {
+            signal_pid(procs[0].child.id() as i32, libc::SIGTERM);
+            forwarded = true;
+        }
         if let Some(s) = procs[0].child.try_wait().map_err(|e| e.to_string())? {
-            return Ok(s);
+            return Ok((s, deaths));
+        }
+        for (i, p) in procs.iter_mut().enumerate().skip(1) {
+            if reaped[i] {
+                continue;
+            }
+            if let Ok(Some(s)) = p.child.try_wait() {
+                reaped[i] = true;
+                if !s.success() {
+                    tracing::warn!("{} exited early", describe(&p.name, s));
+                    deaths.push(describe(&p.name, s));
+                }
+            }
         }
         std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+fn signal_pid(pid: i32, sig: i32) {
+    // SAFETY: kill(2) on our own child.
+    unsafe {
+        libc::kill(pid, sig);
     }
 }
 

@@ -8,5 +8,6 @@ pub mod inproc;
 pub mod launch;
 pub mod load;
 pub mod procs;
+pub mod signals;
 pub mod sweep;
 pub mod wire;

@@ -57,7 +57,7 @@ pub fn one(model: &Model, seed: u64) -> Result<Row, String> {
     let mut s = model.scenario.clone();
     s.run.seed = seed;
     let m = Model::new(&s)?;
-    let w = inproc::run(&m, &mut [], |_| {})?;
+    let w = inproc::run(&m, &mut [], |_| true)?;
     let x = &w.metrics;
     let d = x.detection.as_ref();
     Ok(Row {

@@ -9,5 +9,5 @@ pub mod metrics;
 pub mod output;
 pub mod world;
 
-pub use metrics::{Detection, Metrics};
+pub use metrics::{Detection, Fault, Metrics};
 pub use world::{Controls, World};

@@ -19,6 +19,20 @@ pub struct Detection {
     pub column: Option<usize>,
 }
 
+/// A fault the world noticed and what was done about it (summary.json `faults`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Fault {
+    /// "ugv 5", "uav 1", "coordinator".
+    pub who: String,
+    pub tick: u64,
+    pub time_s: f64,
+    /// What happened ("process died", "no control within 1000 ms", ...).
+    pub what: String,
+    /// What was done ("vehicle marked lost and stopped; guard point (x, y) reassigned
+    /// to ugv 39", "... fence gap at guard point (x, y): no spare").
+    pub action: String,
+}
+
 /// Everything the summary reports, accumulated by the world.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Metrics {
@@ -41,6 +55,10 @@ pub struct Metrics {
     pub coverage: Vec<f64>,
     pub detection: Option<Detection>,
     pub ticks: u64,
+    pub faults: Vec<Fault>,
+    /// Controls rejected by the world's validation (NaN, inf, above the limit, wrong
+    /// publisher), per reason.
+    pub rejected_controls: u64,
     last_phase: Phase,
 }
 
@@ -64,6 +82,8 @@ impl Metrics {
             coverage: vec![0.0; model.partition.columns.len()],
             detection: None,
             ticks: 0,
+            faults: Vec::new(),
+            rejected_controls: 0,
             last_phase: Phase::Assign,
         }
     }

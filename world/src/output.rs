@@ -2,7 +2,6 @@
 //! `agents.csv`. Floats are written in shortest round-trip form (Rust's `{}`), so a
 //! reader can recompute phi_g exactly.
 
-use crate::metrics::Metrics;
 use cordon_core::frame::{Frame, Globals, Goals, Kind};
 use cordon_core::model::Model;
 use serde::Serialize;
@@ -143,6 +142,14 @@ pub struct Summary {
     pub target: TargetSummary,
     pub ticks: u64,
     pub wall_time_s: f64,
+    /// Every guard point held by a live UGV at the end.
+    pub fence_complete: bool,
+    /// Guard points without a live UGV at the end.
+    pub fence_gaps: Vec<[f64; 2]>,
+    pub faults: Vec<crate::metrics::Fault>,
+    pub rejected_controls: u64,
+    /// The run was stopped by SIGINT / SIGTERM before the mission ended.
+    pub interrupted: bool,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub processes: Option<usize>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -150,7 +157,9 @@ pub struct Summary {
 }
 
 impl Summary {
-    pub fn new(model: &Model, m: &Metrics, mode: &str, wall_time_s: f64) -> Self {
+    pub fn new(model: &Model, world: &crate::World, mode: &str, wall_time_s: f64) -> Self {
+        let m = &world.metrics;
+        let gaps = world.fence_gaps();
         let s = &model.scenario;
         let d = m.detection.as_ref();
         Summary {
@@ -185,6 +194,11 @@ impl Summary {
             },
             ticks: m.ticks,
             wall_time_s,
+            fence_complete: gaps.is_empty(),
+            fence_gaps: gaps.iter().map(|p| [p.x, p.y]).collect(),
+            faults: m.faults.clone(),
+            rejected_controls: m.rejected_controls,
+            interrupted: false,
             processes: None,
             tick_latency_us: None,
         }

@@ -1,6 +1,6 @@
 //! World state and its tick.
 
-use crate::metrics::{Detection, Metrics};
+use crate::metrics::{Detection, Fault, Metrics};
 use cordon_core::coverage::Coverage;
 use cordon_core::frame::{Frame, Globals, Goals, Kind, Vehicle};
 use cordon_core::geometry::Segment;
@@ -36,6 +36,9 @@ pub struct World {
     target: Target,
     goals: Goals,
     coverage: Coverage,
+    /// Faults (index into metrics.faults) of lost UGVs and the guard point they held,
+    /// waiting for the coordinator's reassignment.
+    pending: Vec<(usize, Option<V2>)>,
     pub metrics: Metrics,
 }
 
@@ -54,6 +57,7 @@ impl World {
             target,
             goals: Goals { generation: 0, points: init.ugv_pos.clone() },
             coverage: Coverage::new(&model.partition.columns),
+            pending: Vec::new(),
             metrics: Metrics::new(model, init),
         }
     }
@@ -82,7 +86,30 @@ impl World {
         if self.metrics.assignment_total_m.is_none() {
             self.metrics.set_assignment(goals, &self.model);
         }
+        // Faults waiting for the coordinator's answer: who holds the orphaned point now?
+        let points = &self.model.partition.guard_points;
+        for (f, point) in self.pending.drain(..) {
+            let fault = &mut self.metrics.faults[f];
+            let Some(p) = point else { continue };
+            let holder = goals.points.iter().enumerate().find(|(i, g)| **g == p && self.ugvs[*i].alive).map(|(i, _)| i);
+            fault.action = match holder {
+                Some(i) => format!("{}; guard point ({}, {}) reassigned to ugv {i}", fault.action, p.x, p.y),
+                None => format!("{}; fence gap at guard point ({}, {}): no spare", fault.action, p.x, p.y),
+            };
+            let _ = points;
+        }
         self.goals = goals.clone();
+    }
+
+    /// Guard points that no live UGV holds (the fence's gaps).
+    pub fn fence_gaps(&self) -> Vec<V2> {
+        self.model
+            .partition
+            .guard_points
+            .iter()
+            .copied()
+            .filter(|p| !self.goals.points.iter().zip(&self.ugvs).any(|(g, v)| v.alive && g == p))
+            .collect()
     }
 
     pub fn goals(&self) -> &Goals {
@@ -93,15 +120,67 @@ impl World {
         self.target.pos
     }
 
-    /// Mark a vehicle lost: it stops and stays where it is.
-    pub fn mark_lost(&mut self, kind: Kind, id: usize) {
+    /// Mark a vehicle lost because of `what`: it stops and stays where it is, and a
+    /// fault is recorded. A lost UGV's guard point is resolved when the coordinator's
+    /// next goals arrive ([`World::set_goals`]).
+    pub fn mark_lost(&mut self, kind: Kind, id: usize, what: &str) {
         let v = match kind {
             Kind::Ugv => self.ugvs.get_mut(id),
             Kind::Uav => self.uavs.get_mut(id),
         };
-        if let Some(v) = v {
-            v.alive = false;
-            v.vel = V2::zeros();
+        let Some(v) = v else { return };
+        if !v.alive {
+            return;
+        }
+        v.alive = false;
+        v.vel = V2::zeros();
+        let point = match kind {
+            Kind::Ugv => self.goals.points.get(id).copied().filter(|g| self.model.partition.guard_points.contains(g)),
+            Kind::Uav => None,
+        };
+        self.metrics.faults.push(Fault {
+            who: format!("{} {id}", kind.name()),
+            tick: self.tick,
+            time_s: self.time(),
+            what: what.to_string(),
+            action: "vehicle marked lost and stopped".into(),
+        });
+        if kind == Kind::Ugv {
+            self.pending.push((self.metrics.faults.len() - 1, point));
+        }
+    }
+
+    /// Record a fault that is not a vehicle (e.g. the coordinator).
+    pub fn note_fault(&mut self, who: &str, what: &str, action: &str) {
+        let (tick, time_s) = (self.tick, self.time());
+        self.metrics.faults.push(Fault { who: who.into(), tick, time_s, what: what.into(), action: action.into() });
+    }
+
+    /// The world's check of one received control (DESIGN: never feed on bad data):
+    /// finite, and within the vehicle's limit (UGV: max_speed; UAV: max_accel, or
+    /// 1e6 m/s^2 when unlimited). Err names the reason; the caller counts it.
+    pub fn check_control(&self, kind: Kind, u: [f64; 2]) -> Result<V2, String> {
+        let v = V2::new(u[0], u[1]);
+        if !v.x.is_finite() || !v.y.is_finite() {
+            return Err(format!("non-finite control {u:?}"));
+        }
+        let s = &self.model.scenario;
+        let limit = match kind {
+            Kind::Ugv => s.ugv.max_speed,
+            Kind::Uav if s.uav.max_accel.is_finite() => s.uav.max_accel,
+            Kind::Uav => 1e6,
+        };
+        if v.norm() > limit * (1.0 + 1e-9) {
+            return Err(format!("control magnitude {} above the limit {limit}", v.norm()));
+        }
+        Ok(v)
+    }
+
+    /// Whether a vehicle is alive.
+    pub fn alive(&self, kind: Kind, id: usize) -> bool {
+        match kind {
+            Kind::Ugv => self.ugvs.get(id).is_some_and(|v| v.alive),
+            Kind::Uav => self.uavs.get(id).is_some_and(|v| v.alive),
         }
     }
 

@@ -16,6 +16,9 @@
 //! the round trip of an iceoryx2 event ping-pong and of a raw futex ping-pong,
 //! pinned to the same core and to different cores (the floor).
 //!
+//! `cordon-busbench latency ...` runs the hop-by-hop latency benchmark of
+//! [`cordon_bus::latency`] (the same as `cordon bench latency`).
+//!
 //! Exit code 0 iff every tick of every strategy was complete and correct.
 //! Children are `cordon-busbench child <role> ...` (not meant to be run by hand).
 //! `cordon-busbench clean RUN...` calls `remove_run` for each run and prints the report.
@@ -789,11 +792,79 @@ fn clean(runs: impl Iterator<Item = String>) -> ExitCode {
     code
 }
 
+/// `cordon-busbench latency [--agents 8,41,128,512] [--ticks N] [--warmup W]
+/// [--strategy futex|events|both] [--local] [--pingpong-iters K] [--out FILE.csv]`:
+/// [`cordon_bus::latency::run`], markdown on stdout, CSV to `--out`.
+fn latency(mut it: impl Iterator<Item = String>) -> ExitCode {
+    use cordon_bus::latency;
+    let mut cfg = latency::LatencyConfig { progress: true, ..Default::default() };
+    let mut out = None;
+    let r = (|| -> Result<(), String> {
+        fn val(it: &mut impl Iterator<Item = String>, flag: &str) -> Result<String, String> {
+            it.next().ok_or(format!("{flag} needs a value"))
+        }
+        fn num<T: std::str::FromStr>(v: String) -> Result<T, String> {
+            v.parse().map_err(|_| format!("bad value {v:?}"))
+        }
+        while let Some(f) = it.next() {
+            match f.as_str() {
+                "--agents" => cfg.agents = latency::parse_agents(&val(&mut it, &f)?)?,
+                "--ticks" => cfg.ticks = Some(num(val(&mut it, &f)?)?),
+                "--warmup" => cfg.warmup = Some(num(val(&mut it, &f)?)?),
+                "--strategy" => {
+                    cfg.strategies = match val(&mut it, &f)?.as_str() {
+                        "both" => vec![WakeStrategy::Futex, WakeStrategy::Events],
+                        s => vec![s.parse().map_err(|e: BusError| e.to_string())?],
+                    }
+                }
+                "--local" => cfg.central = false,
+                "--no-pin" => cfg.pin_cores = false,
+                "--math-ns" => cfg.math_ns = num(val(&mut it, &f)?)?,
+                "--pingpong-iters" => cfg.pingpong_iters = num(val(&mut it, &f)?)?,
+                "--run" => cfg.run_prefix = val(&mut it, &f)?,
+                "--out" => out = Some(std::path::PathBuf::from(val(&mut it, &f)?)),
+                _ => return Err(format!("unknown argument {f:?}")),
+            }
+        }
+        Ok(())
+    })();
+    if let Err(e) = r {
+        eprintln!("cordon-busbench latency: {e}");
+        return ExitCode::from(2);
+    }
+    let report = match latency::run(&cfg) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("cordon-busbench latency: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    print!("{}", report.markdown());
+    if let Some(p) = out {
+        if let Err(e) = report.write_csv(&p) {
+            eprintln!("{}: {e}", p.display());
+            return ExitCode::from(1);
+        }
+    }
+    if report.all_ok() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    }
+}
+
 fn main() -> ExitCode {
+    if let Some(code) = cordon_bus::latency::maybe_child() {
+        return code;
+    }
     let mut argv = std::env::args().skip(1).peekable();
     if argv.peek().map(String::as_str) == Some("clean") {
         argv.next();
         return clean(argv);
+    }
+    if argv.peek().map(String::as_str) == Some("latency") {
+        argv.next();
+        return latency(argv);
     }
     let child_role = if argv.peek().map(String::as_str) == Some("child") {
         argv.next();

@@ -25,6 +25,9 @@ struct Args {
     set: Vec<String>,
     #[arg(long, default_value = "futex")]
     strategy: String,
+    /// The world's pid: exit as soon as it is gone (launchers pass it).
+    #[arg(long)]
+    world_pid: Option<u32>,
     #[arg(long, value_enum)]
     kind: KindArg,
     /// Vehicle id within its kind (0-based).
@@ -43,7 +46,7 @@ fn main() -> ExitCode {
         KindArg::Ugv => Kind::Ugv,
         KindArg::Uav => Kind::Uav,
     };
-    match cordon_runner::procs::agent::run(&model, &spec, kind, a.id) {
+    match cordon_runner::procs::agent::run(&model, &spec, kind, a.id, a.world_pid) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => common::fail(1, &e),
     }

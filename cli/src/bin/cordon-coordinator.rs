@@ -18,6 +18,9 @@ struct Args {
     set: Vec<String>,
     #[arg(long, default_value = "futex")]
     strategy: String,
+    /// The world's pid: exit as soon as it is gone (launchers pass it).
+    #[arg(long)]
+    world_pid: Option<u32>,
 }
 
 fn main() -> ExitCode {
@@ -27,7 +30,7 @@ fn main() -> ExitCode {
         Ok(x) => x,
         Err(c) => return c,
     };
-    match cordon_runner::procs::coordinator::run(&model, &spec) {
+    match cordon_runner::procs::coordinator::run(&model, &spec, a.world_pid) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => common::fail(1, &e),
     }

@@ -57,7 +57,7 @@ pub fn svg(run: &Run, model: &Model) -> Result<String, String> {
             .label("column switch C_k > 0 (mean UAV position)")
             .legend(move |(x, y)| Circle::new((x + 8, y), 6, leg.stroke_width(2)));
         for (p, k, t) in &switches {
-            c::note(&mut chart, *p, &format!("C{k} > 0, t = {t:.0} s"), 14)?;
+            c::note(&mut chart, *p, &format!("C{k} > 0, t = {t:.0} s"), 16)?;
         }
         c::legend(&mut chart, SeriesLabelPosition::LowerRight)
     })

@@ -42,7 +42,24 @@ fn mcap_has_magic_schemas_channels_and_simulated_time() {
                 }
                 mission += 1;
             }
-            "/scene" => scenes += 1,
+            "/scene" => {
+                if scenes == 0 {
+                    use foxglove::Decode;
+                    let u = foxglove::schemas::SceneUpdate::decode(&m.data[..]).unwrap();
+                    let ids: Vec<&str> = u.entities.iter().map(|e| e.id.as_str()).collect();
+                    for id in ["ugvs", "rays", "uavs", "footprints", "target", "columns", "guard_points", "goals"] {
+                        assert!(ids.contains(&id), "{id} missing from {ids:?}");
+                    }
+                    let ugvs = u.entities.iter().find(|e| e.id == "ugvs").unwrap();
+                    assert_eq!(ugvs.cubes.len(), 38);
+                    let g = u.entities.iter().find(|e| e.id == "guard_points").unwrap();
+                    assert_eq!(g.spheres.len(), 38);
+                    let rays = u.entities.iter().find(|e| e.id == "rays").unwrap();
+                    assert_eq!(rays.lines[0].points.len(), 38 * 8);
+                    assert_eq!(u.entities[0].frame_id, "map");
+                }
+                scenes += 1
+            }
             "/events" => events.push(m.log_time),
             t => panic!("unexpected topic {t}"),
         }

@@ -18,7 +18,7 @@ pub fn bus_id(model: &Model, kind: Kind, id: usize) -> u32 {
 }
 
 /// Runs until the stop frame; Err when the world is gone or the data is broken.
-pub fn run(model: &Model, spec: &BusSpec, kind: Kind, id: usize) -> Result<(), String> {
+pub fn run(model: &Model, spec: &BusSpec, kind: Kind, id: usize, world_pid: Option<u32>) -> Result<(), String> {
     let n = match kind {
         Kind::Ugv => model.n_ugv(),
         Kind::Uav => model.n_uav(),
@@ -35,11 +35,9 @@ pub fn run(model: &Model, spec: &BusSpec, kind: Kind, id: usize) -> Result<(), S
     let mut last: Option<u64> = None;
     loop {
         let wait = if last.is_none() { STARTUP } else { WORLD_SILENCE };
-        let view = match port.wait_frame(last, Instant::now() + wait) {
-            Ok(v) => v,
-            Err(BusError::Stopped) => return Ok(()),
-            Err(e) if e.is_timeout() => return Err(format!("{me}: no frame from the world for {} s", wait.as_secs())),
-            Err(e) => return Err(format!("{me}: {e}")),
+        let view = match super::wait_frame(|d| port.wait_frame(last, d), world_pid, wait, &me)? {
+            Some(v) => v,
+            None => return Ok(()),
         };
         if view.is_stop() {
             return Ok(());
@@ -62,7 +60,16 @@ pub fn run(model: &Model, spec: &BusSpec, kind: Kind, id: usize) -> Result<(), S
             None
         };
         let goal = if kind == Kind::Ugv {
+            // Central: the globals name the generation in force. Local: take whatever
+            // newer goal set has arrived (a reassignment after a loss).
             let need = globals.map_or(1, |g| g.goal_generation.max(1));
+            if globals.is_none() {
+                if let Some(g) = port.latest_goals().map_err(|e| format!("{me}: goals: {e}"))? {
+                    if goals.as_ref().is_none_or(|have| g.generation > have.generation) {
+                        goals = Some(goals_from_wire(g));
+                    }
+                }
+            }
             if goals.as_ref().is_none_or(|g| g.generation < need) {
                 let g =
                     port.wait_goals(need, Instant::now() + WORLD_SILENCE).map_err(|e| format!("{me}: goals: {e}"))?;

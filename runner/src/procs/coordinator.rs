@@ -2,26 +2,21 @@
 
 use super::{STARTUP, WORLD_SILENCE};
 use crate::wire::{frame_from_wire, globals_to_wire};
-use cordon_bus::{BusError, BusSpec, CoordinatorPort};
+use cordon_bus::{BusSpec, CoordinatorPort};
 use cordon_coordinator::Coordinator;
 use cordon_core::model::Model;
-use std::time::Instant;
 
 /// Runs until the world's stop frame. Err on a dead world or a broken frame.
-pub fn run(model: &Model, spec: &BusSpec) -> Result<(), String> {
+pub fn run(model: &Model, spec: &BusSpec, world_pid: Option<u32>) -> Result<(), String> {
     let mut port = CoordinatorPort::new(spec).map_err(|e| format!("coordinator: {e}"))?;
     port.announce_ready().map_err(|e| e.to_string())?;
     let mut c = Coordinator::new(model);
     let mut last: Option<u64> = None;
     loop {
         let wait = if last.is_none() { STARTUP } else { WORLD_SILENCE };
-        let view = match port.wait_frame(last, Instant::now() + wait) {
-            Ok(v) => v,
-            Err(BusError::Stopped) => return Ok(()),
-            Err(e) if e.is_timeout() => {
-                return Err(format!("coordinator: no frame from the world for {} s: {e}", wait.as_secs()))
-            }
-            Err(e) => return Err(format!("coordinator: {e}")),
+        let view = match super::wait_frame(|d| port.wait_frame(last, d), world_pid, wait, "coordinator")? {
+            Some(v) => v,
+            None => return Ok(()),
         };
         if view.is_stop() {
             return Ok(());
@@ -29,11 +24,17 @@ pub fn run(model: &Model, spec: &BusSpec) -> Result<(), String> {
         let frame = frame_from_wire(&view)?;
         drop(view);
         if last.is_none() {
-            let goals = c.assign(&frame)?;
+            c.assign(&frame)?;
+        }
+        let before = c.goals().generation;
+        let g = c.step(&frame);
+        // New goals (the first assignment, or a reassignment after a loss) go out
+        // before the globals that name their generation.
+        if last.is_none() || c.goals().generation != before {
+            let goals = c.goals();
             let pts: Vec<[f64; 2]> = goals.points.iter().map(|p| [p.x, p.y]).collect();
             port.publish_goals(goals.generation, &pts).map_err(|e| e.to_string())?;
         }
-        let g = c.step(&frame);
         port.publish_globals(&globals_to_wire(&g)).map_err(|e| e.to_string())?;
         last = Some(frame.tick);
     }

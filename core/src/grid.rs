@@ -1,0 +1,336 @@
+//! Uniform-grid neighbour search: the pairs closer than eps without visiting all N^2.
+//!
+//! [`crate::navigation::global_log_beta`] and a [`crate::navigation::neighbour_terms`]
+//! call given every vehicle cost O(N^2) per tick. Pairs at r >= eps contribute exactly
+//! nothing (DESIGN 2.1), so bucketing the vehicles into square cells of side eps and
+//! looking only at the 3 x 3 cells around each vehicle finds every contributing pair in
+//! O(N) for a bounded density.
+//!
+//! Results are *bit-identical* to the brute-force functions, not just close: neighbour
+//! lists are sorted by id, so [`log_beta`] adds the same terms in the same order as
+//! `global_log_beta`, and `neighbour_terms` fed a list adds the same terms as when fed
+//! every vehicle (the far ones add nothing).
+//!
+//! The cells are kept as a sorted list of occupied cells, not a dense array, so a
+//! stray vehicle kilometres away costs nothing. Non-finite positions fall back to the
+//! brute-force definition so that even then the answers agree.
+
+use crate::collision::{PairTerm, Shell};
+use crate::geometry::V2;
+use crate::navigation::{NavParams, NavTerms};
+
+/// For every vehicle, the ids of the others closer than eps, ascending (compressed rows).
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct NeighbourLists {
+    /// `ids[start[i]..start[i + 1]]` are vehicle i's neighbours.
+    start: Vec<usize>,
+    ids: Vec<usize>,
+}
+
+impl NeighbourLists {
+    /// Vehicle i's neighbours: alive j != i with scaled `|x^_i - x^_j|^2 < eps^2`
+    /// (exactly the pairs `neighbour_terms` does not treat as far), ascending.
+    /// Empty for a vehicle that is not alive.
+    pub fn of(&self, i: usize) -> &[usize] {
+        &self.ids[self.start[i]..self.start[i + 1]]
+    }
+
+    /// Number of vehicles (alive or not) the lists were built for.
+    pub fn len(&self) -> usize {
+        self.start.len().saturating_sub(1)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Total number of ordered neighbour pairs (twice the number of close pairs).
+    pub fn total(&self) -> usize {
+        self.ids.len()
+    }
+}
+
+/// Whether j is a neighbour of i in the sense of `neighbour_terms` (scaled, not Far).
+fn is_near(xi: V2, xj: V2, shell: &Shell, length_unit: f64) -> bool {
+    let s = ((xi - xj) / length_unit).norm_squared();
+    // `Shell::pair` returns Far exactly when `s >= eps2`; NaN is never Far.
+    !(s >= shell.eps2)
+}
+
+/// The brute-force lists (O(N^2)); also the fallback for non-finite positions.
+fn brute_lists(pos: &[V2], alive: &[bool], shell: &Shell, length_unit: f64) -> NeighbourLists {
+    let mut start = Vec::with_capacity(pos.len() + 1);
+    let mut ids = Vec::new();
+    start.push(0);
+    for i in 0..pos.len() {
+        if alive[i] {
+            for j in 0..pos.len() {
+                if j != i && alive[j] && is_near(pos[i], pos[j], shell, length_unit) {
+                    ids.push(j);
+                }
+            }
+        }
+        start.push(ids.len());
+    }
+    NeighbourLists { start, ids }
+}
+
+/// Neighbour lists of all vehicles through a uniform grid of cell side eps (metres).
+///
+/// `pos` in metres; `shell` and the neighbour criterion in the group's scaled frame
+/// (`length_unit` metres per unit), as in `neighbour_terms`.
+pub fn neighbour_lists(pos: &[V2], alive: &[bool], shell: &Shell, length_unit: f64) -> NeighbourLists {
+    assert_eq!(pos.len(), alive.len(), "pos and alive differ in length");
+    let n = pos.len();
+    if !(0..n).all(|i| !alive[i] || (pos[i].x.is_finite() && pos[i].y.is_finite())) {
+        return brute_lists(pos, alive, shell, length_unit);
+    }
+    // Cell side eps, padded so that rounding in the cell index can never put two
+    // vehicles closer than eps two cells apart.
+    let cell = shell.eps2.sqrt() * length_unit * (1.0 + 1e-9);
+    if !(cell > 0.0) || !cell.is_finite() {
+        return brute_lists(pos, alive, shell, length_unit);
+    }
+    let (mut x0, mut y0) = (f64::INFINITY, f64::INFINITY);
+    for i in (0..n).filter(|&i| alive[i]) {
+        x0 = x0.min(pos[i].x);
+        y0 = y0.min(pos[i].y);
+    }
+    // `as i64` saturates; saturated keys only merge far-away cells (more candidates,
+    // each still checked exactly), never separate close vehicles.
+    let key = |p: V2| (((p.y - y0) / cell).floor() as i64, ((p.x - x0) / cell).floor() as i64);
+    // Alive vehicles sorted by (row, column) of their cell, then id; their positions in
+    // the same order, so the 3 x 3 block around a cell is three contiguous runs.
+    let mut order: Vec<(i64, i64, usize)> = (0..n)
+        .filter(|&i| alive[i])
+        .map(|i| {
+            let (r, c) = key(pos[i]);
+            (r, c, i)
+        })
+        .collect();
+    order.sort_unstable();
+    let sorted_pos: Vec<V2> = order.iter().map(|e| pos[e.2]).collect();
+    // Occupied cells: (row, column, first index into `order`), plus an end sentinel.
+    let mut cells: Vec<(i64, i64, usize)> = Vec::new();
+    for (k, e) in order.iter().enumerate() {
+        if cells.last().is_none_or(|l| (l.0, l.1) != (e.0, e.1)) {
+            cells.push((e.0, e.1, k));
+        }
+    }
+    let occupied = cells.len();
+    cells.push((i64::MAX, i64::MAX, order.len()));
+    // Each vehicle's neighbours, in the order the cells are visited: (id, first, count).
+    let mut found: Vec<usize> = Vec::with_capacity(8 * order.len());
+    let mut span = vec![(0usize, 0usize); n];
+    // For the rows below, at and above the visited cell: the first occupied cell at or
+    // after (row, column - 1) and the first after (row, column + 1). Both only move
+    // forward as the visited cell does (keys ascend; saturating steps are monotone).
+    let mut lo = [0usize; 3];
+    let mut hi = [0usize; 3];
+    for ci in 0..occupied {
+        let (r, c, first) = cells[ci];
+        let end = cells[ci + 1].2;
+        let mut runs = [(0usize, 0usize); 3];
+        for (d, rr) in [r.saturating_sub(1), r, r.saturating_add(1)].into_iter().enumerate() {
+            let from = (rr, c.saturating_sub(1));
+            let to = (rr, c.saturating_add(1));
+            while lo[d] < occupied && (cells[lo[d]].0, cells[lo[d]].1) < from {
+                lo[d] += 1;
+            }
+            hi[d] = hi[d].max(lo[d]);
+            while hi[d] < occupied && (cells[hi[d]].0, cells[hi[d]].1) <= to {
+                hi[d] += 1;
+            }
+            runs[d] = (cells[lo[d]].2, cells[hi[d]].2);
+        }
+        for k in first..end {
+            let (i, p) = (order[k].2, sorted_pos[k]);
+            let at = found.len();
+            for &(a, b) in &runs {
+                for m in a..b {
+                    if m != k && is_near(p, sorted_pos[m], shell, length_unit) {
+                        found.push(order[m].2);
+                    }
+                }
+            }
+            let mine = &mut found[at..];
+            mine.sort_unstable();
+            // saturated rows may repeat a run; keep each id once
+            let mut len = 0;
+            for q in 0..mine.len() {
+                if q == 0 || mine[q] != mine[len - 1] {
+                    mine[len] = mine[q];
+                    len += 1;
+                }
+            }
+            found.truncate(at + len);
+            span[i] = (at, len);
+        }
+    }
+    // Compressed rows in id order.
+    let mut start = Vec::with_capacity(n + 1);
+    let mut ids = Vec::with_capacity(found.len());
+    start.push(0);
+    for &(at, len) in &span {
+        ids.extend_from_slice(&found[at..at + len]);
+        start.push(ids.len());
+    }
+    NeighbourLists { start, ids }
+}
+
+/// B = ln beta over all pairs from neighbour lists: bit-identical to
+/// [`crate::navigation::global_log_beta`] (same pairs, same order, same arithmetic).
+pub fn log_beta(pos: &[V2], alive: &[bool], lists: &NeighbourLists, shell: &Shell, length_unit: f64) -> (f64, u32) {
+    let mut b = 0.0;
+    let mut breaches = 0;
+    let reach2 = shell.eps2 * length_unit * length_unit;
+    for i in 0..pos.len() {
+        if !alive[i] {
+            continue;
+        }
+        for &j in lists.of(i) {
+            if j <= i {
+                continue;
+            }
+            // the same two-stage test as global_log_beta: metric, then scaled
+            let dm = pos[i] - pos[j];
+            let d2 = dm.norm_squared();
+            if d2 >= reach2 {
+                continue;
+            }
+            let d = dm / length_unit;
+            match shell.pair(d.norm_squared()) {
+                PairTerm::Far => {}
+                PairTerm::Near { ln_beta_tilde, .. } => b += 2.0 * ln_beta_tilde,
+                PairTerm::Breach => breaches += 1,
+            }
+        }
+    }
+    (b, breaches)
+}
+
+/// `global_log_beta` through the grid: the same (B, breaches), bit for bit.
+pub fn global_log_beta(pos: &[V2], alive: &[bool], shell: &Shell, length_unit: f64) -> (f64, u32) {
+    let lists = neighbour_lists(pos, alive, shell, length_unit);
+    log_beta(pos, alive, &lists, shell, length_unit)
+}
+
+/// `navigation::ugv_terms` from precomputed neighbour lists: the same terms, bit for bit.
+pub fn ugv_terms(pos: &[V2], goals: &[V2], alive: &[bool], lists: &NeighbourLists, p: &NavParams) -> NavTerms {
+    let mut gamma = 0.0;
+    for i in 0..pos.len() {
+        if alive[i] {
+            gamma += ((pos[i] - goals[i]) / p.length_unit).norm_squared();
+        }
+    }
+    let (log_beta, breaches) = log_beta(pos, alive, lists, &p.shell, p.length_unit);
+    NavTerms { gamma, log_beta, breaches }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::navigation::{self, neighbour_terms};
+    use crate::rng::{Rng, Stream};
+
+    fn params() -> NavParams {
+        NavParams { length_unit: 100.0, shell: Shell::new(200.0, 100.0, 100.0), k: 4.0, gain: 0.5 }
+    }
+
+    /// n vehicles uniform in a square of side `side` metres around `centre`.
+    fn cloud(rng: &mut Rng, n: usize, side: f64, centre: V2) -> Vec<V2> {
+        (0..n).map(|_| centre + V2::new(rng.range(-0.5, 0.5) * side, rng.range(-0.5, 0.5) * side)).collect()
+    }
+
+    fn check(pos: &[V2], alive: &[bool], p: &NavParams) -> usize {
+        let lists = neighbour_lists(pos, alive, &p.shell, p.length_unit);
+        let brute = brute_lists(pos, alive, &p.shell, p.length_unit);
+        assert_eq!(lists, brute, "neighbour sets differ from brute force");
+        // B: bit-identical in fact; the contract asked for is 1e-12 relative.
+        let (b_grid, br_grid) = global_log_beta(pos, alive, &p.shell, p.length_unit);
+        let (b_ref, br_ref) = navigation::global_log_beta(pos, alive, &p.shell, p.length_unit);
+        assert_eq!(br_grid, br_ref);
+        assert!((b_grid - b_ref).abs() <= 1e-12 * b_ref.abs(), "B {b_grid} vs {b_ref}");
+        assert_eq!(b_grid.to_bits(), b_ref.to_bits(), "B not bit-identical: {b_grid} vs {b_ref}");
+        // neighbour_terms fed the list equals neighbour_terms fed every alive vehicle
+        for i in (0..pos.len()).filter(|&i| alive[i]) {
+            let all = pos.iter().copied().enumerate().filter(|&(j, _)| alive[j]);
+            let want = neighbour_terms(i, pos[i], all, &p.shell, p.length_unit);
+            let got = neighbour_terms(i, pos[i], lists.of(i).iter().map(|&j| (j, pos[j])), &p.shell, p.length_unit);
+            assert_eq!(got, want, "vehicle {i}");
+        }
+        lists.total()
+    }
+
+    #[test]
+    fn same_neighbours_and_b_as_brute_force() {
+        let p = params();
+        let mut rng = Rng::new(5, Stream::Target, 0);
+        let mut pairs = 0;
+        for &(n, side) in &[(2usize, 150.0), (38, 1000.0), (300, 3000.0), (1000, 5400.0), (500, 600.0)] {
+            let centre = V2::new(rng.range(-1e4, 1e4), rng.range(-1e4, 1e4));
+            let pos = cloud(&mut rng, n, side, centre);
+            let alive: Vec<bool> = (0..n).map(|i| i % 7 != 3).collect();
+            pairs += check(&pos, &alive, &p);
+            pairs += check(&pos, &vec![true; n], &p);
+        }
+        assert!(pairs > 1000, "too few close pairs exercised: {pairs}");
+    }
+
+    #[test]
+    fn exact_eps_boundaries_coincident_and_far_outliers() {
+        let p = params();
+        // on cell boundaries, exactly eps apart, coincident, and one stray 1e7 m away
+        let mut pos = vec![
+            V2::new(0.0, 0.0),
+            V2::new(200.0, 0.0),
+            V2::new(400.0, 0.0),
+            V2::new(199.999_999_999, 0.0),
+            V2::new(0.0, 200.0),
+            V2::new(0.0, 0.0),
+            V2::new(141.421_356_237, 141.421_356_237),
+            V2::new(1e7, -1e7),
+            V2::new(1e7 + 150.0, -1e7),
+        ];
+        let mut rng = Rng::new(6, Stream::Target, 0);
+        pos.extend(cloud(&mut rng, 60, 600.0, V2::zeros()));
+        let n = pos.len();
+        check(&pos, &vec![true; n], &p);
+        // keys saturating at i64::MAX (rows and columns repeat): coincident giants still pair
+        let huge = vec![
+            V2::new(-1e300, -1e300),
+            V2::new(1e300, 0.0),
+            V2::new(1e300, 0.0),
+            V2::new(1e300, 1e300),
+            V2::new(1e300, 1e300),
+            V2::new(0.0, 0.0),
+            V2::new(50.0, 0.0),
+        ];
+        assert!(check(&huge, &[true; 7], &p) >= 6);
+        // vehicles strung on a lattice of pitch exactly eps: every neighbour is on a cell edge
+        let lattice: Vec<V2> = (0..100).map(|k| V2::new((k % 10) as f64 * 200.0, (k / 10) as f64 * 200.0)).collect();
+        check(&lattice, &[true; 100], &p);
+    }
+
+    #[test]
+    fn non_finite_and_empty_fall_back_consistently() {
+        let p = params();
+        let pos = vec![V2::new(0.0, 0.0), V2::new(f64::NAN, 0.0), V2::new(150.0, 0.0)];
+        let lists = neighbour_lists(&pos, &[true; 3], &p.shell, p.length_unit);
+        assert_eq!(lists, brute_lists(&pos, &[true; 3], &p.shell, p.length_unit));
+        let empty = neighbour_lists(&[], &[], &p.shell, p.length_unit);
+        assert!(empty.is_empty() && empty.total() == 0);
+        assert_eq!(global_log_beta(&[], &[], &p.shell, p.length_unit), (0.0, 0));
+    }
+
+    #[test]
+    fn ugv_terms_match_navigation() {
+        let p = params();
+        let mut rng = Rng::new(7, Stream::Target, 0);
+        let pos = cloud(&mut rng, 400, 3400.0, V2::zeros());
+        let goals = cloud(&mut rng, 400, 3400.0, V2::zeros());
+        let alive = vec![true; 400];
+        let lists = neighbour_lists(&pos, &alive, &p.shell, p.length_unit);
+        assert_eq!(ugv_terms(&pos, &goals, &alive, &lists, &p), navigation::ugv_terms(&pos, &goals, &alive, &p));
+    }
+}
