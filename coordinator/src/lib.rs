@@ -57,9 +57,9 @@ impl Coordinator {
 
     fn solve(&self, cost: &[Vec<f64>]) -> Result<Assignment, String> {
         let a = match self.model.scenario.ugv.assignment {
-            AssignmentKind::Hungarian => assignment::hungarian(&cost),
-            AssignmentKind::Bottleneck => assignment::bottleneck(&cost),
-            AssignmentKind::Greedy => assignment::greedy(&cost),
+            AssignmentKind::Hungarian => assignment::hungarian(cost),
+            AssignmentKind::Bottleneck => assignment::bottleneck(cost),
+            AssignmentKind::Greedy => assignment::greedy(cost),
             AssignmentKind::Auction => {
                 return Err("ugv.assignment = \"auction\" needs the agent processes (not implemented yet)".into())
             }

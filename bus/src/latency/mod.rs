@@ -284,11 +284,12 @@ pub fn child_main(args: &[String]) -> ExitCode {
 
 // ---------------------------------------------------------------- parent
 
-/// Iterations of the dummy math that take about `ns` nanoseconds (fastest of 3 runs).
+/// Iterations of the dummy math that take about `ns` nanoseconds (the fastest
+/// of 20 short runs, so that a preemption does not skew it).
 fn calibrate_math(ns: u64) -> u64 {
-    let n = 2_000_000u64;
+    let n = 200_000u64;
     let mut best = f64::MAX;
-    for _ in 0..3 {
+    for _ in 0..20 {
         let t = Instant::now();
         std::hint::black_box(child::dummy_math(n, 1.0));
         best = best.min(t.elapsed().as_nanos() as f64 / n as f64);
