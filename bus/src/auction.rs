@@ -229,26 +229,32 @@ impl AuctionPort {
             .count()
     }
 
-    /// Takes the messages of (generation, round) out of the inbox.
+    /// The messages of (generation, round); a complete round leaves the inbox, an
+    /// incomplete one stays for the next call.
     fn take(&mut self, generation: u32, round: u32, expected: &[bool], waited: Duration) -> AuctionRound {
         let (mut messages, mut missing) = (Vec::new(), Vec::new());
         for (i, _) in expected.iter().enumerate().filter(|(_, e)| **e) {
-            match self.inbox.remove(&(generation, round, i as u32)) {
-                Some(m) => messages.push(m),
+            match self.inbox.get(&(generation, round, i as u32)) {
+                Some(m) => messages.push(*m),
                 None => missing.push(i as u32),
             }
         }
         let mut conflicting: Vec<u32> =
             self.conflicts.iter().filter(|c| (c.0, c.1) == (generation, round)).map(|c| c.2).collect();
         conflicting.sort_unstable();
-        self.conflicts.retain(|c| (c.0, c.1) != (generation, round));
-        AuctionRound { generation, round, messages, missing, conflicting, waited }
+        let r = AuctionRound { generation, round, messages, missing, conflicting, waited };
+        if r.complete() {
+            self.inbox.retain(|k, _| (k.0, k.1) != (generation, round));
+            self.conflicts.retain(|c| (c.0, c.1) != (generation, round));
+        }
+        r
     }
 
     /// Agents: waits until the message of round `round` of auction `generation` from
     /// every agent with `expected[id]` is in (our own included) or `deadline` passes,
-    /// and returns them. Messages of earlier rounds are dropped from then on; messages
-    /// of later rounds are kept for the next call.
+    /// and returns them. Messages of earlier rounds are dropped from then on, messages
+    /// of later rounds are kept; an incomplete round is kept too, so the caller may
+    /// wait in slices (calling again for the same round).
     pub fn collect(
         &mut self,
         generation: u32,
@@ -285,12 +291,16 @@ impl AuctionPort {
                 l.timed_wait(|_| {}, slice).map_err(|e| BusError::iox("wait on auction.ev", e))?;
             }
         }
-        self.floor = self.floor.max((generation, round));
-        Ok(self.take(generation, round, expected, start.elapsed()))
+        let r = self.take(generation, round, expected, start.elapsed());
+        if r.complete() {
+            self.floor = self.floor.max((generation, round));
+        }
+        Ok(r)
     }
 
     /// Observer: polls every millisecond until the result of auction `generation` of
-    /// every agent with `expected[id]` is in or `deadline` passes, and returns them.
+    /// every agent with `expected[id]` is in or `deadline` passes, and returns them
+    /// (an incomplete set stays for the next call).
     pub fn collect_results(
         &mut self,
         generation: u32,

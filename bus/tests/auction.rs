@@ -85,7 +85,8 @@ fn rounds_reach_every_agent_and_results_reach_the_observer() {
     assert!(results.iter().all(|m| m.kind == AUCTION_RESULT && m.bids == 99));
     println!("{ROUNDS} rounds of {N} agents in one process: {:?}", times.iter().max());
     let _ = remove_run(&spec.run);
-    assert!(run_leftovers(&spec.run).unwrap_or_default().is_empty());
+    let left = run_leftovers(&spec.run);
+    assert!(left.is_empty(), "{left:?}");
 }
 
 #[test]
@@ -104,6 +105,9 @@ fn a_missing_agent_is_named_at_the_deadline_and_a_twin_is_reported() {
     assert_eq!(r.missing, vec![3], "{r:?}");
     assert_eq!(r.messages.len(), 2);
     assert!(!r.complete());
+    // waiting again for the same round keeps what arrived
+    let r = a0.collect(1, 1, &[true, true, false, false], Instant::now()).unwrap();
+    assert!(r.complete() && r.messages.len() == 2, "{r:?}");
     // round 2: a second port claims id 1 and says something else
     a1.publish_bid(&msg(1, 2)).unwrap();
     twin.publish_bid(&AuctionMsg { digest: 7, ..msg(1, 2) }).unwrap();
