@@ -42,17 +42,33 @@ impl Coordinator {
     /// columns UGVs; a spare's goal is its own initial position (DESIGN 2.5).
     pub fn assign(&mut self, frame0: &Frame) -> Result<&Goals, String> {
         let ugv: Vec<V2> = frame0.ugvs.iter().map(|v| v.pos).collect();
-        let points = &self.model.partition.guard_points;
-        let cost = assignment::distance_matrix(points, &ugv);
+        let cost = assignment::distance_matrix(&self.model.partition.guard_points, &ugv);
         let a = self.solve(&cost)?;
-        let mut goals = ugv.clone();
+        Ok(self.install(ugv, a))
+    }
+
+    /// Take an assignment computed elsewhere — the UGV agents' auction
+    /// (`ugv.assignment = "auction"`, multi-process): `vehicle_of_point[p]` is the UGV
+    /// holding guard point p. Checked to be a matching, then installed exactly as
+    /// [`Coordinator::assign`] installs its own (same goals, same generation).
+    pub fn adopt(&mut self, frame0: &Frame, vehicle_of_point: Vec<usize>) -> Result<&Goals, String> {
+        let ugv: Vec<V2> = frame0.ugvs.iter().map(|v| v.pos).collect();
+        let cost = assignment::distance_matrix(&self.model.partition.guard_points, &ugv);
+        let a = assignment::evaluate(&cost, vehicle_of_point).map_err(|e| format!("the agents' auction: {e}"))?;
+        Ok(self.install(ugv, a))
+    }
+
+    /// Goals of assignment `a` from initial UGV positions `ugv` (spares keep theirs).
+    fn install(&mut self, ugv: Vec<V2>, a: Assignment) -> &Goals {
+        let points = &self.model.partition.guard_points;
+        let mut goals = ugv;
         for (p, &v) in a.vehicle_of_point.iter().enumerate() {
             goals[v] = points[p];
         }
         self.holder = a.vehicle_of_point.iter().map(|&v| Some(v)).collect();
         self.goals = Goals { generation: self.goals.generation + 1, points: goals };
         self.assignment = Some(a);
-        Ok(&self.goals)
+        &self.goals
     }
 
     fn solve(&self, cost: &[Vec<f64>]) -> Result<Assignment, String> {
@@ -60,9 +76,9 @@ impl Coordinator {
             AssignmentKind::Hungarian => assignment::hungarian(cost),
             AssignmentKind::Bottleneck => assignment::bottleneck(cost),
             AssignmentKind::Greedy => assignment::greedy(cost),
-            AssignmentKind::Auction => {
-                return Err("ugv.assignment = \"auction\" needs the agent processes (not implemented yet)".into())
-            }
+            // The same rounds the UGV agents run over shared memory (runner procs/auction.rs),
+            // here all in one process: identical goals in both modes.
+            AssignmentKind::Auction => cordon_core::auction::auction(cost),
         }
         .map_err(|e| e.to_string())?;
         Ok(a)
