@@ -108,6 +108,30 @@ enum ExportFormat {
 
 #[derive(Subcommand)]
 enum BenchCmd {
+    /// Multi-process lockstep tick latency for N agent processes (dummy math), both wake
+    /// strategies, broken into hops, beside the ping-pong floor: CSV + markdown table.
+    Latency {
+        /// Agent counts.
+        #[arg(long, default_value = "8,41,128,512")]
+        agents: String,
+        /// Measured ticks per row [default: 5000 for N <= 64, 2000 <= 256, else 1000].
+        #[arg(long)]
+        ticks: Option<u64>,
+        /// CSV output [default: runs/bench/latency.csv].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// The paper scenario as 43 real processes with the real math: tick latency of the
+    /// futex design and of the naive events design, the in-process tick cost and the
+    /// iceoryx2 ping-pong floor, all in one run.
+    Paper {
+        #[arg(default_value = "scenarios/paper.toml")]
+        scenario: PathBuf,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
     /// Whole in-process missions, one after another on one core: ticks/s and wall time.
     Mission {
         #[arg(default_value = "scenarios/paper.toml")]
@@ -129,6 +153,10 @@ enum Failure {
 }
 
 fn main() -> ExitCode {
+    // `cordon bench latency` starts this binary again as its child processes.
+    if let Some(c) = cordon_bus::latency::maybe_child() {
+        return c;
+    }
     tracing_subscriber::fmt()
         .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
         .with_writer(std::io::stderr)
@@ -150,6 +178,8 @@ fn main() -> ExitCode {
         Cmd::Export { run_dir, format, every, out } => export(&run_dir, format, every, out),
         Cmd::Sweep { scenario, seeds, set, jobs, out } => sweep(&scenario, &seeds, set, jobs, out),
         Cmd::Bench { what: BenchCmd::Mission { scenario, seeds, set } } => bench_mission(&scenario, &seeds, set),
+        Cmd::Bench { what: BenchCmd::Latency { agents, ticks, out } } => bench_latency(&agents, ticks, out),
+        Cmd::Bench { what: BenchCmd::Paper { scenario, seed, set } } => bench_paper(&scenario, seed, set),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
@@ -276,7 +306,7 @@ fn run_multiprocess(
         opt(v["go_time_s"].as_f64()),
         v["columns_swept"],
         if v["target"]["detected"].as_bool() == Some(true) {
-            format!("found by {}", v["target"]["by"])
+            format!("found by {}", v["target"]["by"].as_str().unwrap_or("?"))
         } else {
             "not found".into()
         },
@@ -511,6 +541,72 @@ fn clean() -> Result<(), Failure> {
     }
     if removed == 0 {
         println!("nothing to clean");
+    }
+    Ok(())
+}
+
+fn bench_latency(agents: &str, ticks: Option<u64>, out: Option<PathBuf>) -> Result<(), Failure> {
+    use cordon_bus::latency;
+    let agents = latency::parse_agents(agents).map_err(|e| Failure::Input(format!("--agents: {e}")))?;
+    let cfg = latency::LatencyConfig { agents, ticks, progress: true, ..Default::default() };
+    let rep = latency::run(&cfg).map_err(|e| Failure::Run(e.to_string()))?;
+    print!("{}", rep.markdown());
+    let out = out.unwrap_or_else(|| PathBuf::from("runs/bench/latency.csv"));
+    if let Some(d) = out.parent() {
+        std::fs::create_dir_all(d).map_err(|e| Failure::Run(format!("{}: {e}", d.display())))?;
+    }
+    rep.write_csv(&out).map_err(|e| Failure::Run(format!("{}: {e}", out.display())))?;
+    eprintln!("wrote {}", out.display());
+    if !rep.all_ok() {
+        return Err(Failure::Run("some rows failed (see the table)".into()));
+    }
+    Ok(())
+}
+
+fn bench_paper(path: &Path, seed: u64, mut set: Vec<String>) -> Result<(), Failure> {
+    use cordon_bus::latency;
+    set.push("run.stop_on_detection=false".into());
+    let m = model(path, Some(seed), set)?;
+    let host = latency::host_info();
+    // In-process tick cost of the same mission.
+    let t0 = Instant::now();
+    let w = inproc::run(&m, &mut [], |_| true).map_err(Failure::Run)?;
+    let inproc_us = t0.elapsed().as_secs_f64() * 1e6 / w.tick() as f64;
+    let mut rows = Vec::new();
+    for strategy in ["futex", "events"] {
+        let dir = PathBuf::from("runs/bench").join(format!("paper-{strategy}"));
+        run_multiprocess(&m, &dir, strategy, &[], vec![]).map_err(|e| match e {
+            Failure::Run(x) | Failure::Input(x) => Failure::Run(format!("{strategy}: {x}")),
+            Failure::Interrupted => Failure::Interrupted,
+        })?;
+        let text = std::fs::read_to_string(dir.join("summary.json")).map_err(|e| Failure::Run(e.to_string()))?;
+        let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| Failure::Run(e.to_string()))?;
+        let l = &v["tick_latency_us"];
+        rows.push((strategy, l["p50"].as_f64().unwrap_or(f64::NAN), l["p99"].as_f64().unwrap_or(f64::NAN), l["max"].as_f64().unwrap_or(f64::NAN), v["ticks"].as_u64().unwrap_or(0)));
+    }
+    let floor = latency::run(&latency::LatencyConfig {
+        agents: vec![2],
+        strategies: vec![cordon_bus::WakeStrategy::Futex],
+        ticks: Some(100),
+        pingpong_iters: 20_000,
+        ..Default::default()
+    })
+        .map_err(|e| Failure::Run(e.to_string()))?;
+    println!("Paper scenario, seed {seed}, {} processes; {} cores ({}); one run of this command", 2 + m.n_ugv() + m.n_uav(), host.cores, host.cpu_model);
+    println!();
+    println!("| design | ticks | tick p50 us | p99 us | max us |");
+    println!("| --- | ---: | ---: | ---: | ---: |");
+    for (s, p50, p99, max, ticks) in &rows {
+        let name = if *s == "futex" { "futex wake-ups (ours)" } else { "iceoryx2 events, every agent notifies (naive)" };
+        println!("| {name} | {ticks} | {p50:.0} | {p99:.0} | {max:.0} |");
+    }
+    println!("| in process (all roles, one thread) | {} | {inproc_us:.1} (mean) | | |", w.tick());
+    for p in &floor.pingpong {
+        println!("| ping-pong floor: {} {} | {} round trips | {:.1} | {:.1} | {:.1} |", p.kind, if p.same_core { "same core" } else { "cross core" }, p.rtt.n, p.rtt.p50, p.rtt.p99, p.rtt.max);
+    }
+    if rows.len() == 2 {
+        println!();
+        println!("naive / futex p50 ratio: {:.2}", rows[1].1 / rows[0].1);
     }
     Ok(())
 }

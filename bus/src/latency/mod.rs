@@ -27,8 +27,31 @@
 //!
 //! # Measured
 //!
-//! See the crate docs' "Measured tick latency" and the `cordon bench latency`
-//! section of the README.
+//! `cordon-busbench latency` (release, default config: central mode, ~1 µs of
+//! math, futex pinned), this 2-core VM (Intel Xeon, no steal, other load <= 2.4 %
+//! except the 512 rows, 9-19 %), 38 s in all. Tick latency in µs:
+//!
+//! | N   | strategy | tick p50 | p99   | p99.9 | in-process N x math |
+//! |-----|----------|----------|-------|-------|---------------------|
+//! | 8   | futex    | 91       | 163   | 242   | 6.5                 |
+//! | 8   | events   | 120      | 227   | 1106  | 6.4                 |
+//! | 41  | futex    | 218      | 373   | 1370  | 32                  |
+//! | 41  | events   | 382      | 704   | 2248  | 32                  |
+//! | 128 | futex    | 1013     | 1799  | 5681  | 101                 |
+//! | 128 | events   | 1383     | 2583  | 8411  | 101                 |
+//! | 512 | futex    | 5341     | 15471 | 26409 | 404                 |
+//! | 512 | events   | 8515     | 16969 | 23349 | 406                 |
+//!
+//! Both cores are 85-100 % busy from N = 41 on: the tick is the CPU work of
+//! every process (~10 µs per process and tick at N = 41 with futex, ~18 µs
+//! with events, ~21 / 33 µs at N = 512) run one after another on 2 cores,
+//! not the wake-up latency. The world's own CPU in `publish_frame` is 17-86 µs
+//! with futex and 29-2500 µs with events (one datagram per listener, ~5 µs
+//! each); frame -> first agent 19-240 µs; agent compute 1.1-2 µs; last control
+//! -> world 6-13 µs up to N = 128, ~470-580 µs at 512 (draining 512 controls).
+//! Floor: iceoryx2 event ping-pong 6.6 µs same core / 74 µs cross core, raw
+//! futex 2.1 / 63 µs. Run-to-run spread on this shared VM: p50 +-15 %, tails
+//! much more.
 
 mod child;
 mod report;

@@ -29,6 +29,8 @@ pub fn run(model: &Model, spec: &BusSpec, kind: Kind, id: usize, world_pid: Opti
     let me = format!("agent {} {id}", kind.name());
     let bid = bus_id(model, kind, id);
     let mut port = AgentPort::new(spec, bid).map_err(|e| format!("{me}: {e}"))?;
+    // auction assignment (procs/auction.rs): UGVs only; the port exists before we are ready
+    let mut auction = super::auction::agent_port(model, spec, kind, bid).map_err(|e| format!("{me}: {e}"))?;
     port.announce_ready().map_err(|e| format!("{me}: {e}"))?;
     let mut agent = Agent::new(model, kind, id);
     let mut goals: Option<Goals> = None;
@@ -45,6 +47,11 @@ pub fn run(model: &Model, spec: &BusSpec, kind: Kind, id: usize, world_pid: Opti
         let frame = frame_from_wire(&view)?;
         drop(view);
         let tick = frame.tick;
+        // auction assignment: on frame 0 the UGVs agree on every goal before control 0
+        if let Some(a) = auction.as_mut().filter(|_| goals.is_none()) {
+            let g = super::auction::agree_on_goals(a, model, &frame, bid, world_pid);
+            goals = Some(g.map_err(|e| format!("{me}: {e}"))?);
+        }
         let globals = if agent.needs_globals() {
             match port.wait_globals(tick, Instant::now() + WORLD_SILENCE) {
                 Ok(g) => Some(globals_from_wire(&g)?),

@@ -9,6 +9,8 @@ use cordon_core::model::Model;
 /// Runs until the world's stop frame. Err on a dead world or a broken frame.
 pub fn run(model: &Model, spec: &BusSpec, world_pid: Option<u32>) -> Result<(), String> {
     let mut port = CoordinatorPort::new(spec).map_err(|e| format!("coordinator: {e}"))?;
+    // auction assignment (procs/auction.rs): the port exists before we are ready
+    let mut auction = super::auction::observer_port(model, spec).map_err(|e| format!("coordinator: {e}"))?;
     port.announce_ready().map_err(|e| e.to_string())?;
     let mut c = Coordinator::new(model);
     let mut last: Option<u64> = None;
@@ -24,7 +26,11 @@ pub fn run(model: &Model, spec: &BusSpec, world_pid: Option<u32>) -> Result<(), 
         let frame = frame_from_wire(&view)?;
         drop(view);
         if last.is_none() {
-            c.assign(&frame)?;
+            match auction.as_mut() {
+                // auction: relay what the UGV agents agreed on, assign nothing here
+                Some(a) => c.adopt(&frame, super::auction::relay(a, model, world_pid)?)?,
+                None => c.assign(&frame)?,
+            };
         }
         let before = c.goals().generation;
         let g = c.step(&frame);

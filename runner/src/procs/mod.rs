@@ -3,6 +3,7 @@
 //! calling exactly the role step the in-process runner calls.
 
 pub mod agent;
+pub mod auction;
 pub mod coordinator;
 pub mod world;
 
