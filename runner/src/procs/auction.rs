@@ -112,7 +112,14 @@ pub fn run_auction(
                 amount: b.amount,
                 ..AuctionMsg { generation: GENERATION, round, agent: my_id, digest, ..Default::default() }
             },
-            None => AuctionMsg { generation: GENERATION, round, agent: my_id, kind: AUCTION_NO_BID, digest, ..Default::default() },
+            None => AuctionMsg {
+                generation: GENERATION,
+                round,
+                agent: my_id,
+                kind: AUCTION_NO_BID,
+                digest,
+                ..Default::default()
+            },
         };
         port.publish_bid(&msg).map_err(|e| format!("auction round {round}: {e}"))?;
         let what = format!("auction round {round}");
@@ -190,7 +197,10 @@ pub fn collect_result(
         match of_point.get_mut(m.object as usize) {
             Some(slot @ None) => *slot = Some(m.agent as usize),
             Some(Some(other)) => {
-                return Err(format!("auction results: UGV agents {other} and {} both claim point {}", m.agent, m.object))
+                return Err(format!(
+                    "auction results: UGV agents {other} and {} both claim point {}",
+                    m.agent, m.object
+                ))
             }
             None => return Err(format!("auction results: UGV agent {} claims point {}", m.agent, m.object)),
         }
