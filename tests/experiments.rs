@@ -12,7 +12,7 @@ fn agents_csv(extra: &[&str]) -> Vec<u8> {
     let mut a = vec!["run", "scenarios/paper.toml", "--inproc", "--seed", "4", "--out"];
     let ds = d.to_string_lossy().to_string();
     a.push(&ds);
-    a.extend(["--set", "run.max_time=400.0"]);
+    a.extend(["--set", "run.max_time=400.0", "--set", "run.stop_on_detection=false"]);
     for e in extra {
         a.push("--set");
         a.push(e);
