@@ -25,7 +25,13 @@ fn agents_csv(extra: &[&str]) -> Vec<u8> {
 #[test]
 fn every_knob_changes_the_run_and_is_deterministic() {
     let base = agents_csv(&[]);
-    for knob in ["comm.nav=\"local\"", "comm.delay_ticks=5", "comm.drop_prob=0.3", "comm.range=250.0", "ugv.assignment=\"greedy\""] {
+    for knob in [
+        "comm.nav=\"local\"",
+        "comm.delay_ticks=5",
+        "comm.drop_prob=0.3",
+        "comm.range=250.0",
+        "ugv.assignment=\"greedy\"",
+    ] {
         let a = agents_csv(&[knob]);
         let b = agents_csv(&[knob]);
         assert!(a == b, "{knob}: not deterministic");
@@ -81,7 +87,8 @@ fn sweep_writes_one_row_per_seed_and_an_aggregate() {
     let csv = fs::read_to_string(d.join("seeds.csv")).expect("seeds.csv");
     let seeds: Vec<&str> = csv.lines().skip(1).map(|l| l.split(',').next().unwrap_or("")).collect();
     assert_eq!(seeds, ["3", "4", "5", "6", "7"]);
-    let agg: serde_json::Value = serde_json::from_slice(&fs::read(d.join("aggregate.json")).expect("agg")).expect("json");
+    let agg: serde_json::Value =
+        serde_json::from_slice(&fs::read(d.join("aggregate.json")).expect("agg")).expect("json");
     assert_eq!(agg["seeds"], 5);
     assert_eq!(agg["detection_rate"], 1.0);
     let md = String::from_utf8_lossy(&out.stdout);

@@ -17,7 +17,7 @@ fn spec(tag: &str) -> BusSpec {
 
 /// Agent `i`'s message of round `r`: a bid in odd rounds for agents 0 and 2, else "no bid".
 fn msg(i: u32, r: u32) -> AuctionMsg {
-    let bids = r % 2 == 1 && i % 2 == 0;
+    let bids = !r.is_multiple_of(2) && i.is_multiple_of(2);
     AuctionMsg {
         generation: 1,
         round: r,

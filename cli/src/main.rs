@@ -582,7 +582,13 @@ fn bench_paper(path: &Path, seed: u64, mut set: Vec<String>) -> Result<(), Failu
         let text = std::fs::read_to_string(dir.join("summary.json")).map_err(|e| Failure::Run(e.to_string()))?;
         let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| Failure::Run(e.to_string()))?;
         let l = &v["tick_latency_us"];
-        rows.push((strategy, l["p50"].as_f64().unwrap_or(f64::NAN), l["p99"].as_f64().unwrap_or(f64::NAN), l["max"].as_f64().unwrap_or(f64::NAN), v["ticks"].as_u64().unwrap_or(0)));
+        rows.push((
+            strategy,
+            l["p50"].as_f64().unwrap_or(f64::NAN),
+            l["p99"].as_f64().unwrap_or(f64::NAN),
+            l["max"].as_f64().unwrap_or(f64::NAN),
+            v["ticks"].as_u64().unwrap_or(0),
+        ));
     }
     let floor = latency::run(&latency::LatencyConfig {
         agents: vec![2],
@@ -591,18 +597,32 @@ fn bench_paper(path: &Path, seed: u64, mut set: Vec<String>) -> Result<(), Failu
         pingpong_iters: 20_000,
         ..Default::default()
     })
-        .map_err(|e| Failure::Run(e.to_string()))?;
-    println!("Paper scenario, seed {seed}, {} processes; {} cores ({}); one run of this command", 2 + m.n_ugv() + m.n_uav(), host.cores, host.cpu_model);
+    .map_err(|e| Failure::Run(e.to_string()))?;
+    println!(
+        "Paper scenario, seed {seed}, {} processes; {} cores ({}); one run of this command",
+        2 + m.n_ugv() + m.n_uav(),
+        host.cores,
+        host.cpu_model
+    );
     println!();
     println!("| design | ticks | tick p50 us | p99 us | max us |");
     println!("| --- | ---: | ---: | ---: | ---: |");
     for (s, p50, p99, max, ticks) in &rows {
-        let name = if *s == "futex" { "futex wake-ups (ours)" } else { "iceoryx2 events, every agent notifies (naive)" };
+        let name =
+            if *s == "futex" { "futex wake-ups (ours)" } else { "iceoryx2 events, every agent notifies (naive)" };
         println!("| {name} | {ticks} | {p50:.0} | {p99:.0} | {max:.0} |");
     }
     println!("| in process (all roles, one thread) | {} | {inproc_us:.1} (mean) | | |", w.tick());
     for p in &floor.pingpong {
-        println!("| ping-pong floor: {} {} | {} round trips | {:.1} | {:.1} | {:.1} |", p.kind, if p.same_core { "same core" } else { "cross core" }, p.rtt.n, p.rtt.p50, p.rtt.p99, p.rtt.max);
+        println!(
+            "| ping-pong floor: {} {} | {} round trips | {:.1} | {:.1} | {:.1} |",
+            p.kind,
+            if p.same_core { "same core" } else { "cross core" },
+            p.rtt.n,
+            p.rtt.p50,
+            p.rtt.p99,
+            p.rtt.max
+        );
     }
     if rows.len() == 2 {
         println!();

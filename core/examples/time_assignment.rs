@@ -1,13 +1,13 @@
 //! Times `cordon_core::assignment::hungarian` on the matrices written by
 //! `write_matrices` (the very bytes scipy is timed on by `scripts/bench_assignment.py`).
 //!
-//! For each `cost_<n>.f64` in DIR (ascending n): one warm-up solve, then repeated solves
+//! For each `cost_<n>.f64` in DIR (ascending n; only the sizes N... if given): one warm-up solve, then repeated solves
 //! until `BUDGET_S` seconds (default 3) have passed, at least 5 and at most 1001 times.
 //! Prints one tab-separated line per matrix to stdout:
 //! `n  median_ms  min_ms  runs  total_m`, and writes the assignment (the vehicle of
 //! each point, one per line) to `DIR/ours_<n>.txt`.
 //!
-//! Usage: `cargo run --release -p cordon-core --example time_assignment -- DIR [BUDGET_S]`
+//! Usage: `cargo run --release -p cordon-core --example time_assignment -- DIR [BUDGET_S [N...]]`
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -23,14 +23,16 @@ fn read_matrix(path: &std::path::Path, n: usize) -> Vec<Vec<f64>> {
 
 fn main() {
     let mut args = std::env::args().skip(1);
-    let dir = PathBuf::from(args.next().expect("usage: time_assignment DIR [BUDGET_S]"));
+    let dir = PathBuf::from(args.next().expect("usage: time_assignment DIR [BUDGET_S [N...]]"));
     let budget = Duration::from_secs_f64(args.next().map_or(3.0, |s| s.parse().expect("BUDGET_S: seconds")));
+    let only: Vec<usize> = args.map(|s| s.parse().expect("N: a matrix size")).collect();
     let mut sizes: Vec<usize> = std::fs::read_dir(&dir)
         .expect("DIR")
         .filter_map(|e| {
             let name = e.ok()?.file_name().into_string().ok()?;
             name.strip_prefix("cost_")?.strip_suffix(".f64")?.parse().ok()
         })
+        .filter(|n| only.is_empty() || only.contains(n))
         .collect();
     sizes.sort_unstable();
     assert!(!sizes.is_empty(), "no cost_<n>.f64 in {}", dir.display());

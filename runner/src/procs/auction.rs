@@ -104,23 +104,17 @@ pub fn run_auction(
         }
         let round = s.round + 1;
         let digest = s.digest();
-        let mine = if s.is_bidding(me) { bid(me, p.row(me), &s.prices, s.eps) } else { None };
-        let msg = match mine {
-            Some(b) => AuctionMsg {
-                kind: AUCTION_BID,
-                object: b.object as u32,
-                amount: b.amount,
-                ..AuctionMsg { generation: GENERATION, round, agent: my_id, digest, ..Default::default() }
-            },
-            None => AuctionMsg {
-                generation: GENERATION,
-                round,
-                agent: my_id,
-                kind: AUCTION_NO_BID,
-                digest,
-                ..Default::default()
-            },
+        let mut msg = AuctionMsg {
+            generation: GENERATION,
+            round,
+            agent: my_id,
+            kind: AUCTION_NO_BID,
+            digest,
+            ..Default::default()
         };
+        if let Some(b) = s.is_bidding(me).then(|| bid(me, p.row(me), &s.prices, s.eps)).flatten() {
+            (msg.kind, msg.object, msg.amount) = (AUCTION_BID, b.object as u32, b.amount);
+        }
         port.publish_bid(&msg).map_err(|e| format!("auction round {round}: {e}"))?;
         let what = format!("auction round {round}");
         let got = wait_round(|d| port.collect(GENERATION, round, &expected, d), world_pid, &what)?;
