@@ -30,13 +30,19 @@ header() {
   echo "Regenerate with \`scripts/experiments.sh\` (seeds $seeds, paper scenario, whole mission,"
   echo "in process via \`cordon sweep\`; $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs))."
   echo "Detection-time, go-time and ratio columns are p10/p50/p90 or p50 (p90) over seeds; \"go / bound\""
-  echo "is the go time over its lower bound (farthest assigned distance / max speed)."
+  echo "is the go time over its lower bound (farthest assigned distance / max speed); go-time"
+  echo "quantiles are over the seeds that reached the go (\"go reached\")."
   echo
   echo "## Navigation: central vs local (DESIGN 2.2)"
   echo
   header
   row central comm.nav=central
   row local comm.nav=local
+  echo
+  echo "\"local\" (each UGV uses its own gamma_i and B_i, DESIGN 2.2) has local minima: a UGV far from"
+  echo "its point next to a neighbour already on its own can stop where its attraction 2 e_i equals"
+  echo "the repulsion (|e_i|^2 / k) exp(B_i / k) grad B_i, so phi_g never falls below the threshold and"
+  echo "the go never comes in the seeds it misses (the UGVs still detect the target in passing)."
   echo
   echo "## What agents see of their neighbours: delay (ticks)"
   echo

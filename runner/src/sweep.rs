@@ -120,6 +120,8 @@ pub fn quantile(values: &[f64], q: f64) -> f64 {
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Aggregate {
     pub seeds: usize,
+    /// Fraction of seeds whose UGVs reached the go (phi_g < threshold).
+    pub go_rate: f64,
     pub detection_rate: f64,
     pub detected_by_ugv: usize,
     pub detected_by_uav: usize,
@@ -142,6 +144,7 @@ pub fn aggregate(rows: &[Row]) -> Aggregate {
     let mean = |f: &dyn Fn(&Row) -> f64| rows.iter().map(f).sum::<f64>() / n;
     Aggregate {
         seeds: rows.len(),
+        go_rate: rows.iter().filter(|r| r.go_time_s.is_finite()).count() as f64 / n,
         detection_rate: rows.iter().filter(|r| r.detected).count() as f64 / n,
         detected_by_ugv: rows.iter().filter(|r| r.by == "ugv").count(),
         detected_by_uav: rows.iter().filter(|r| r.by == "uav").count(),
@@ -158,10 +161,11 @@ pub fn aggregate(rows: &[Row]) -> Aggregate {
 
 /// The aggregate as a markdown table (one row).
 pub fn markdown(label: &str, a: &Aggregate) -> (String, String) {
-    let head = "| run | seeds | detected | by ugv/uav | detection s p10/p50/p90 | go s p50 | go / bound p50 (p90) | min sep m | breaches | assignment m | UGV m | UAV m |\n| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |".to_string();
+    let head = "| run | seeds | go reached | detected | by ugv/uav | detection s p10/p50/p90 | go s p50 | go / bound p50 (p90) | min sep m | breaches | assignment m | UGV m | UAV m |\n| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |".to_string();
     let row = format!(
-        "| {label} | {} | {:.0} % | {}/{} | {:.0}/{:.0}/{:.0} | {:.1} | {:.3} ({:.3}) | {:.1} | {} | {:.0} | {:.0} | {:.0} |",
+        "| {label} | {} | {:.0} % | {:.0} % | {}/{} | {:.0}/{:.0}/{:.0} | {:.1} | {:.3} ({:.3}) | {:.1} | {} | {:.0} | {:.0} | {:.0} |",
         a.seeds,
+        a.go_rate * 100.0,
         a.detection_rate * 100.0,
         a.detected_by_ugv,
         a.detected_by_uav,
