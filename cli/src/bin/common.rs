@@ -1,9 +1,33 @@
-// Shared by the three process binaries (included with `#[path]`).
+// Shared by the process binaries (included with `#[path]`).
 
 use cordon_bus::{BusSpec, WakeStrategy};
 use cordon_core::model::Model;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+/// The arguments every process of a run takes.
+#[derive(clap::Args)]
+pub struct RunArgs {
+    /// Run id: prefixes every iceoryx2 service name ([A-Za-z0-9_-]{1,40}).
+    #[arg(long)]
+    pub run_id: String,
+    /// The scenario file (every process of a run reads the same one).
+    #[arg(long)]
+    pub scenario: PathBuf,
+    /// Override a scenario key: section.key=value. Repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Wake-up strategy: futex | events.
+    #[arg(long, default_value = "futex")]
+    pub strategy: String,
+}
+
+impl RunArgs {
+    /// Load the scenario and build the bus spec; bad input exits 2.
+    pub fn setup(&self) -> Result<(Model, BusSpec), ExitCode> {
+        setup(&self.scenario, &self.set, &self.run_id, &self.strategy)
+    }
+}
 
 /// Load the scenario and build the bus spec; bad input exits 2.
 pub fn setup(scenario: &Path, set: &[String], run_id: &str, strategy: &str) -> Result<(Model, BusSpec), ExitCode> {

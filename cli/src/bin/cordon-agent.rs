@@ -5,7 +5,6 @@ mod common;
 
 use clap::{Parser, ValueEnum};
 use cordon_core::frame::Kind;
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -17,14 +16,8 @@ enum KindArg {
 #[derive(Parser)]
 #[command(about = "cordon agent process: one vehicle's control from its neighbours in shared memory")]
 struct Args {
-    #[arg(long)]
-    run_id: String,
-    #[arg(long)]
-    scenario: PathBuf,
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
-    #[arg(long, default_value = "futex")]
-    strategy: String,
+    #[command(flatten)]
+    run: common::RunArgs,
     /// The world's pid: exit as soon as it is gone (launchers pass it).
     #[arg(long)]
     world_pid: Option<u32>,
@@ -38,7 +31,7 @@ struct Args {
 fn main() -> ExitCode {
     common::init_tracing();
     let a = Args::parse();
-    let (model, spec) = match common::setup(&a.scenario, &a.set, &a.run_id, &a.strategy) {
+    let (model, spec) = match a.run.setup() {
         Ok(x) => x,
         Err(c) => return c,
     };

@@ -4,20 +4,13 @@
 mod common;
 
 use clap::Parser;
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
 #[command(about = "cordon coordinator process: central assignment, global phi_g, phase and column switching")]
 struct Args {
-    #[arg(long)]
-    run_id: String,
-    #[arg(long)]
-    scenario: PathBuf,
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
-    #[arg(long, default_value = "futex")]
-    strategy: String,
+    #[command(flatten)]
+    run: common::RunArgs,
     /// The world's pid: exit as soon as it is gone (launchers pass it).
     #[arg(long)]
     world_pid: Option<u32>,
@@ -26,7 +19,7 @@ struct Args {
 fn main() -> ExitCode {
     common::init_tracing();
     let a = Args::parse();
-    let (model, spec) = match common::setup(&a.scenario, &a.set, &a.run_id, &a.strategy) {
+    let (model, spec) = match a.run.setup() {
         Ok(x) => x,
         Err(c) => return c,
     };

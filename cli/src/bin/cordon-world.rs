@@ -12,15 +12,8 @@ use std::time::Duration;
 #[derive(Parser)]
 #[command(about = "cordon world process: integrates the state, owns simulated time, writes the run directory")]
 struct Args {
-    #[arg(long)]
-    run_id: String,
-    #[arg(long)]
-    scenario: PathBuf,
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
-    /// Wake-up strategy: futex | events.
-    #[arg(long, default_value = "futex")]
-    strategy: String,
+    #[command(flatten)]
+    run: common::RunArgs,
     /// Run directory [default: runs/<name>-s<seed>/].
     #[arg(long)]
     out: Option<PathBuf>,
@@ -35,7 +28,7 @@ struct Args {
 fn main() -> ExitCode {
     common::init_tracing();
     let a = Args::parse();
-    let (model, spec) = match common::setup(&a.scenario, &a.set, &a.run_id, &a.strategy) {
+    let (model, spec) = match a.run.setup() {
         Ok(x) => x,
         Err(c) => return c,
     };

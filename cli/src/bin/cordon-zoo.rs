@@ -21,7 +21,6 @@ use cordon_bus::{AgentPort, BusError, Control};
 use cordon_core::frame::Kind;
 use cordon_runner::procs::agent::bus_id;
 use cordon_runner::wire::{frame_from_wire, globals_from_wire, goals_from_wire};
-use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
@@ -44,14 +43,8 @@ enum KindArg {
 
 #[derive(Parser)]
 struct Args {
-    #[arg(long)]
-    run_id: String,
-    #[arg(long)]
-    scenario: PathBuf,
-    #[arg(long = "set")]
-    set: Vec<String>,
-    #[arg(long, default_value = "futex")]
-    strategy: String,
+    #[command(flatten)]
+    run: common::RunArgs,
     #[arg(long)]
     world_pid: Option<u32>,
     #[arg(long, value_enum)]
@@ -70,7 +63,7 @@ fn main() -> ExitCode {
     if a.mode == Mode::Never {
         return common::fail(1, "zoo: never starting");
     }
-    let (model, spec) = match common::setup(&a.scenario, &a.set, &a.run_id, &a.strategy) {
+    let (model, spec) = match a.run.setup() {
         Ok(x) => x,
         Err(c) => return c,
     };
