@@ -136,7 +136,7 @@ fn killed_agent_without_a_spare_reports_the_gap() {
     assert_eq!(s["columns_swept"], 0);
 }
 
-fn assert_all_gone(cordon_pid: u32, before: &[(u32, String)]) {
+fn assert_all_gone(before: &[(u32, String)]) {
     let start = Instant::now();
     while start.elapsed() < Duration::from_secs(2) {
         if before.iter().all(|(p, _)| !Path::new(&format!("/proc/{p}")).exists() || is_zombie(*p)) {
@@ -147,7 +147,6 @@ fn assert_all_gone(cordon_pid: u32, before: &[(u32, String)]) {
     let alive: Vec<_> =
         before.iter().filter(|(p, _)| Path::new(&format!("/proc/{p}")).exists() && !is_zombie(*p)).collect();
     assert!(alive.is_empty(), "still alive 2 s after the fault: {alive:?}");
-    let _ = cordon_pid;
 }
 
 fn is_zombie(pid: u32) -> bool {
@@ -173,7 +172,7 @@ fn killed_world_or_coordinator_ends_every_process_and_names_it() {
         assert!(!out.status.success(), "cordon run claimed success after the {word} died");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(word), "the error does not name the {word}: {err}");
-        assert_all_gone(pid, &procs);
+        assert_all_gone(&procs);
         let left = leftovers(&format!("-{pid}."));
         assert!(left.is_empty(), "{word} killed: left behind {left:?}");
     }
@@ -203,7 +202,7 @@ fn sigterm_to_cordon_run_stops_cleanly_and_says_interrupted() {
     assert!(e.status.success());
     assert!(!String::from_utf8_lossy(&e.stderr).contains("truncated"), "{}", String::from_utf8_lossy(&e.stderr));
     assert_eq!(fs::read(d.join("export/mission.csv")).ok(), fs::read(d.join("mission.csv")).ok());
-    assert_all_gone(pid, &procs);
+    assert_all_gone(&procs);
     assert!(leftovers(&format!("-{pid}.")).is_empty());
 }
 
@@ -217,7 +216,7 @@ fn after_a_crashed_run_clean_removes_its_leftovers_and_a_new_run_works() {
     // The launcher dies without cleaning up; its children follow (PR_SET_PDEATHSIG).
     kill(pid, libc::SIGKILL);
     let _ = child.wait_with_output();
-    assert_all_gone(pid, &procs);
+    assert_all_gone(&procs);
     let left = leftovers(&format!("-{pid}."));
     assert!(!left.is_empty(), "a crashed run should leave iceoryx2 files for `cordon clean` to remove");
     let c = Command::new(bin("cordon")).arg("clean").output().expect("clean");

@@ -182,7 +182,6 @@ mod tests {
     use crate::rng::{Rng, Stream};
 
     fn brute(cost: &[Vec<f64>]) -> f64 {
-        let rows = cost.len();
         let cols = cost[0].len();
         fn rec(r: usize, cost: &[Vec<f64>], used: &mut Vec<bool>, acc: f64, best: &mut f64) {
             if r == cost.len() {
@@ -199,7 +198,6 @@ mod tests {
         }
         let mut best = f64::INFINITY;
         rec(0, cost, &mut vec![false; cols], 0.0, &mut best);
-        let _ = rows;
         best
     }
 

@@ -87,7 +87,6 @@ impl World {
             self.metrics.set_assignment(goals, &self.model);
         }
         // Faults waiting for the coordinator's answer: who holds the orphaned point now?
-        let points = &self.model.partition.guard_points;
         for (f, point) in self.pending.drain(..) {
             let fault = &mut self.metrics.faults[f];
             let Some(p) = point else { continue };
@@ -96,7 +95,6 @@ impl World {
                 Some(i) => format!("{}; guard point ({}, {}) reassigned to ugv {i}", fault.action, p.x, p.y),
                 None => format!("{}; fence gap at guard point ({}, {}): no spare", fault.action, p.x, p.y),
             };
-            let _ = points;
         }
         self.goals = goals.clone();
     }
