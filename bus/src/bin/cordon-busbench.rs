@@ -24,14 +24,15 @@
 //! `cordon-busbench clean RUN...` calls `remove_run` for each run and prints the report.
 
 use std::io::{BufRead, BufReader};
-use std::os::unix::process::CommandExt;
 use std::process::{Child, Command, ExitCode, Stdio};
-use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::{Duration, Instant};
 
+use cordon_bus::latency::bench::{
+    answer, dummy_math, event_pingpong_rtt, futex_pingpong_rtt, pin, spawn_in_group, vehicle, PingPongError,
+};
 use cordon_bus::{
-    bus_config, remove_run, run_leftovers, AgentPort, BusError, BusSpec, Control, CoordinatorPort, FrameHeader,
-    Globals, RunId, VehicleState, WakeStrategy, WorldPort,
+    remove_run, run_leftovers, AgentPort, BusError, BusSpec, Control, CoordinatorPort, FrameHeader, Globals, RunId,
+    VehicleState, WakeStrategy, WorldPort,
 };
 use iceoryx2::prelude::*;
 
@@ -56,7 +57,7 @@ struct Args {
     spin_us: Option<u64>,
     // child-only
     id: u32,
-    cpu: Option<usize>,
+    cpu: Option<u32>,
 }
 
 impl Default for Args {
@@ -178,35 +179,13 @@ fn spec_of(a: &Args, run: &str, strategy: WakeStrategy) -> Result<BusSpec, BusEr
 
 // ---------------------------------------------------------------- the math
 
-/// About 1 µs of dependent floating point work (calibrated by the parent).
-fn dummy_math(iters: u64, seed: f64) -> f64 {
-    let mut x = seed;
-    for _ in 0..iters {
-        x = std::hint::black_box(x * 1.000_000_1 + 1e-9);
-    }
-    x
-}
-
+/// Iterations of [`dummy_math`] that take about 1 µs.
 fn calibrate_math() -> u64 {
     let n = 2_000_000;
     let t = Instant::now();
     std::hint::black_box(dummy_math(n, 1.0));
     let per_iter_ns = t.elapsed().as_nanos() as f64 / n as f64;
     ((1000.0 / per_iter_ns) as u64).max(1)
-}
-
-/// What agent `id` answers to its vehicle state (checked by the world).
-fn answer(v: &VehicleState) -> [f64; 2] {
-    [v.pos[0] * 2.0, v.pos[1]]
-}
-
-fn vehicle(tick: u64, id: u32, salt: u64) -> VehicleState {
-    VehicleState {
-        pos: [tick as f64 + id as f64, salt as f64],
-        vel: [0.0, 0.0],
-        flags: cordon_bus::wire::FLAG_ALIVE | cordon_bus::wire::FLAG_ACTIVE,
-        _pad: 0,
-    }
 }
 
 // ---------------------------------------------------------------- children
@@ -346,163 +325,44 @@ fn child_coordinator(a: &Args, strategy: WakeStrategy) -> Result<ExitCode, BusEr
     }
 }
 
-fn pin(cpu: Option<usize>) {
-    if let Some(cpu) = cpu {
-        // SAFETY: plain libc calls on a zeroed cpu_set_t.
-        unsafe {
-            let mut set: libc::cpu_set_t = core::mem::zeroed();
-            libc::CPU_SET(cpu, &mut set);
-            libc::sched_setaffinity(0, core::mem::size_of::<libc::cpu_set_t>(), &set);
-        }
-    }
-}
+/// How long a ping-pong process waits for its peer.
+const PINGPONG_TIMEOUT: Duration = Duration::from_secs(30);
 
 /// iceoryx2 event ping-pong: `ping` measures, `pong` answers.
 fn child_event_pingpong(a: &Args, ping: bool) -> Result<ExitCode, BusError> {
     pin(a.cpu);
-    let iox = |op: &str| {
-        let op = op.to_owned();
-        move |e: &dyn std::fmt::Debug| BusError::Iceoryx { op: op.clone(), detail: format!("{e:?}") }
-    };
     let run = RunId::new(&a.run)?;
-    let config = bus_config(&run)?;
-    let node = NodeBuilder::new().config(&config).create::<ipc::Service>().map_err(|e| iox("node")(&e))?;
-    let open = |suffix: &str| -> Result<_, BusError> {
-        let name = format!("cordon/{}/{suffix}", a.run);
-        let name = ServiceName::new(&name).map_err(|e| iox("name")(&e))?;
-        node.service_builder(&name).event().open_or_create().map_err(|e| iox("open event")(&e))
-    };
-    let (to_peer, from_peer) = if ping { ("ping.ev", "pong.ev") } else { ("pong.ev", "ping.ev") };
-    let listener = open(from_peer)?.listener_builder().create().map_err(|e| iox("listener")(&e))?;
-    let notifier = open(to_peer)?.notifier_builder().create().map_err(|e| iox("notifier")(&e))?;
-    let t_end = Instant::now() + Duration::from_secs(30);
-    if ping {
-        // wait for pong's hello
-        let mut hello = false;
-        while !hello && Instant::now() < t_end {
-            listener.timed_wait(|_| hello = true, Duration::from_millis(50)).map_err(|e| iox("wait")(&e))?;
-        }
-        let mut rtt = Vec::with_capacity(a.pingpong_iters as usize);
-        for _ in 0..a.pingpong_iters {
-            let t0 = Instant::now();
-            notifier.notify_with_custom_event_id(EventId::new(1)).map_err(|e| iox("notify")(&e))?;
-            let mut got = false;
-            while !got {
-                listener.timed_wait(|_| got = true, Duration::from_secs(1)).map_err(|e| iox("wait")(&e))?;
-                if !got && Instant::now() > t_end {
-                    return Ok(ExitCode::from(4));
-                }
-            }
-            rtt.push(t0.elapsed().as_nanos() as u64);
-        }
-        let _ = notifier.notify_with_custom_event_id(EventId::new(2));
-        print_rtt("event", a.cpu, &mut rtt);
-    } else {
-        // hello until ping listens
-        while notifier.notify().map_err(|e| iox("notify")(&e))? == 0 {
-            if Instant::now() > t_end {
-                return Ok(ExitCode::from(4));
-            }
-            std::thread::sleep(Duration::from_millis(1));
-        }
-        let mut stop = false;
-        while !stop && Instant::now() < t_end {
-            let mut pings = 0;
-            listener
-                .timed_wait(
-                    |ev| {
-                        if ev.id.as_value() == 2 {
-                            stop = true
-                        } else {
-                            pings += 1
-                        }
-                    },
-                    Duration::from_secs(1),
-                )
-                .map_err(|e| iox("wait")(&e))?;
-            for _ in 0..pings {
-                notifier.notify().map_err(|e| iox("notify")(&e))?;
-            }
-        }
-    }
-    Ok(ExitCode::SUCCESS)
-}
-
-fn futex(word: &AtomicU32, op: i32, val: u32, timeout: Option<Duration>) {
-    let ts = timeout
-        .map(|t| libc::timespec { tv_sec: t.as_secs() as libc::time_t, tv_nsec: t.subsec_nanos() as libc::c_long });
-    let tsp = ts.as_ref().map_or(core::ptr::null(), |t| t as *const libc::timespec);
-    // SAFETY: word lives in a shared mapping for the whole call.
-    unsafe {
-        libc::syscall(libc::SYS_futex, word.as_ptr(), op, val, tsp, core::ptr::null::<u32>(), 0u32);
-    }
+    pingpong_exit("event", a.cpu, ping, event_pingpong_rtt(&run, ping, a.pingpong_iters, PINGPONG_TIMEOUT))
 }
 
 /// Raw futex ping-pong on one shared word: ping writes odd values, pong even.
 fn child_futex_pingpong(a: &Args, ping: bool) -> Result<ExitCode, BusError> {
     pin(a.cpu);
-    let name = std::ffi::CString::new(format!("/cordon.{}.pingpong", a.run)).map_err(|_| BusError::Stopped)?;
-    // SAFETY: plain libc calls; the mapping outlives every use of `word`.
-    let word: &AtomicU32 = unsafe {
-        let fd = libc::shm_open(name.as_ptr(), libc::O_RDWR | libc::O_CREAT, 0o600);
-        if fd < 0 || libc::ftruncate(fd, 4096) != 0 {
-            return Ok(ExitCode::from(5));
-        }
-        let p = libc::mmap(core::ptr::null_mut(), 4096, libc::PROT_READ | libc::PROT_WRITE, libc::MAP_SHARED, fd, 0);
-        libc::close(fd);
-        if p == libc::MAP_FAILED {
-            return Ok(ExitCode::from(5));
-        }
-        &*(p as *const AtomicU32)
-    };
-    let t_end = Instant::now() + Duration::from_secs(30);
-    let wait_for = |want: u32| -> bool {
-        loop {
-            let v = word.load(Ordering::Acquire);
-            if v == want {
-                return true;
-            }
-            if Instant::now() > t_end {
-                return false;
-            }
-            futex(word, libc::FUTEX_WAIT, v, Some(Duration::from_millis(100)));
-        }
-    };
-    let n = a.pingpong_iters as u32;
-    if ping {
-        // pong announces itself with 1 000 000 000
-        if !wait_for(1_000_000_000) {
-            return Ok(ExitCode::from(4));
-        }
-        word.store(0, Ordering::Release);
-        let mut rtt = Vec::with_capacity(n as usize);
-        for i in 0..n {
-            let t0 = Instant::now();
-            word.store(2 * i + 1, Ordering::Release);
-            futex(word, libc::FUTEX_WAKE, 1, None);
-            if !wait_for(2 * i + 2) {
-                return Ok(ExitCode::from(4));
-            }
-            rtt.push(t0.elapsed().as_nanos() as u64);
-        }
-        // SAFETY: our own name.
-        unsafe { libc::shm_unlink(name.as_ptr()) };
-        print_rtt("futex", a.cpu, &mut rtt);
-    } else {
-        word.store(1_000_000_000, Ordering::Release);
-        futex(word, libc::FUTEX_WAKE, 1, None);
-        for i in 0..n {
-            if !wait_for(2 * i + 1) {
-                return Ok(ExitCode::from(4));
-            }
-            word.store(2 * i + 2, Ordering::Release);
-            futex(word, libc::FUTEX_WAKE, 1, None);
-        }
-    }
-    Ok(ExitCode::SUCCESS)
+    let iters = a.pingpong_iters as u32;
+    pingpong_exit("futex", a.cpu, ping, futex_pingpong_rtt(&a.run, ping, iters, PINGPONG_TIMEOUT))
 }
 
-fn print_rtt(kind: &str, cpu: Option<usize>, rtt: &mut [u64]) {
+/// Ping prints its `PINGPONG` line; exit code 4: the peer timed out, 5: no shared memory.
+fn pingpong_exit(
+    kind: &str,
+    cpu: Option<u32>,
+    ping: bool,
+    r: Result<Vec<u64>, PingPongError>,
+) -> Result<ExitCode, BusError> {
+    match r {
+        Ok(mut rtt) => {
+            if ping {
+                print_rtt(kind, cpu, &mut rtt);
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(PingPongError::Bus(e)) => Err(e),
+        Err(PingPongError::Timeout(_)) => Ok(ExitCode::from(4)),
+        Err(PingPongError::Shm(_)) => Ok(ExitCode::from(5)),
+    }
+}
+
+fn print_rtt(kind: &str, cpu: Option<u32>, rtt: &mut [u64]) {
     rtt.sort_unstable();
     let q =
         |p: usize| rtt.get((rtt.len() * p / 100).min(rtt.len().saturating_sub(1))).copied().unwrap_or(0) as f64 / 1e3;
@@ -520,37 +380,14 @@ fn print_rtt(kind: &str, cpu: Option<usize>, rtt: &mut [u64]) {
 /// Spawns `cordon-busbench child <role> <flags>` in process group `pgid` (0: new
 /// group led by the child), dying with the parent.
 fn spawn(role: &str, flags: &[String], pgid: i32, stdout: Stdio) -> std::io::Result<Child> {
-    let exe = std::env::current_exe()?;
-    let parent = std::process::id() as i32;
-    let mut cmd = Command::new(exe);
-    cmd.arg("child").arg(role).args(flags).stdout(stdout).process_group(pgid);
-    // SAFETY: only async-signal-safe calls between fork and exec.
-    unsafe {
-        cmd.pre_exec(move || {
-            libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL);
-            if libc::getppid() != parent {
-                libc::_exit(70);
-            }
-            Ok(())
-        });
-    }
-    cmd.spawn()
+    let mut cmd = Command::new(std::env::current_exe()?);
+    cmd.arg("child").arg(role).args(flags).stdout(stdout);
+    spawn_in_group(&mut cmd, pgid)
 }
 
 /// Waits for `child` until `deadline`; SIGKILLs the whole group `pgid` after it.
 fn wait_or_kill(child: &mut Child, pgid: i32, deadline: Instant) -> Option<std::process::ExitStatus> {
-    loop {
-        match child.try_wait() {
-            Ok(Some(s)) => return Some(s),
-            Ok(None) if Instant::now() < deadline => std::thread::sleep(Duration::from_millis(5)),
-            _ => {
-                // SAFETY: signalling our own child process group by id.
-                unsafe { libc::kill(-pgid, libc::SIGKILL) };
-                let _ = child.wait();
-                return None;
-            }
-        }
-    }
+    cordon_bus::latency::bench::wait_or_kill(child, pgid, deadline, Duration::from_millis(5))
 }
 
 #[derive(Debug, Default, Clone)]

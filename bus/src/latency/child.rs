@@ -33,7 +33,7 @@ pub(crate) const COORD_REC: usize = 4;
 pub(crate) const MAGIC: u64 = 0xC0D0_1A7E;
 
 /// CLOCK_MONOTONIC in nanoseconds: one clock for every process of the machine.
-pub(crate) fn mono_ns() -> u64 {
+pub fn mono_ns() -> u64 {
     let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
     // SAFETY: valid out-pointer; CLOCK_MONOTONIC always exists on Linux.
     unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
@@ -48,8 +48,9 @@ pub(crate) fn thread_cpu_ns() -> u64 {
     ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
 }
 
-/// Dependent floating point work, `iters` iterations (~1 ns each).
-pub(crate) fn dummy_math(iters: u64, seed: f64) -> f64 {
+/// Dependent floating point work, `iters` iterations (~1 ns each): the agents'
+/// stand-in for real computation.
+pub fn dummy_math(iters: u64, seed: f64) -> f64 {
     let mut x = seed;
     for _ in 0..iters {
         x = std::hint::black_box(x * 1.000_000_1 + 1e-9);
@@ -58,11 +59,13 @@ pub(crate) fn dummy_math(iters: u64, seed: f64) -> f64 {
 }
 
 /// The control agent `id` answers to its state (checked by the world).
-pub(crate) fn answer(v: &VehicleState) -> [f64; 2] {
+pub fn answer(v: &VehicleState) -> [f64; 2] {
     [v.pos[0] * 2.0, v.pos[1]]
 }
 
-pub(crate) fn vehicle(tick: u64, id: u32, salt: u64) -> VehicleState {
+/// The state the world publishes for vehicle `id` at `tick`; `salt` makes the
+/// states (and so the expected [`answer`]s) of concurrent runs differ.
+pub fn vehicle(tick: u64, id: u32, salt: u64) -> VehicleState {
     VehicleState {
         pos: [tick as f64 + id as f64, salt as f64],
         vel: [0.0, 0.0],
@@ -84,8 +87,8 @@ pub(crate) fn cpu_jiffies() -> Option<(u64, u64, u64)> {
     Some((v[7], total, v[3] + v[4]))
 }
 
-/// Pins the calling thread to `cpu` (best effort).
-pub(crate) fn pin(cpu: Option<u32>) {
+/// Pins the calling thread to `cpu` (best effort; `None`: no pinning).
+pub fn pin(cpu: Option<u32>) {
     if let Some(c) = cpu {
         crate::pinning::pin_to(c);
     }
@@ -354,14 +357,35 @@ fn coordinator(kv: &Kv) -> Result<ExitCode, String> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// iceoryx2 event ping-pong: `ping` measures the round trips, `pong` answers.
-fn event_pingpong(kv: &Kv, ping: bool) -> Result<ExitCode, String> {
-    pin(kv.opt("cpu")?);
-    let iters: u64 = kv.num("iters")?;
-    let run = RunId::new(kv.str("run")?).map_err(|e| e.to_string())?;
-    let dir = PathBuf::from(kv.str("dir")?);
-    let iox = |op: &'static str| move |e: &dyn std::fmt::Debug| format!("event ping-pong: {op}: {e:?}");
-    let config = bus_config(&run).map_err(|e| e.to_string())?;
+/// Why a ping-pong process failed.
+#[derive(Debug)]
+pub enum PingPongError {
+    /// An iceoryx2 call failed (node, services, ports, notify or wait).
+    Bus(BusError),
+    /// The shared futex word could not be created or mapped.
+    Shm(String),
+    /// The peer did not answer before the timeout.
+    Timeout(&'static str),
+}
+
+impl std::fmt::Display for PingPongError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PingPongError::Bus(e) => write!(f, "ping-pong: {e}"),
+            PingPongError::Shm(s) => f.write_str(s),
+            PingPongError::Timeout(s) => f.write_str(s),
+        }
+    }
+}
+
+impl std::error::Error for PingPongError {}
+
+/// iceoryx2 event ping-pong over the services `cordon/<run>/ping.ev` and
+/// `pong.ev`: `ping` measures `iters` round trips (returned, in ns), `pong`
+/// answers until ping says stop (returns an empty vector). Gives up after `timeout`.
+pub fn event_pingpong_rtt(run: &RunId, ping: bool, iters: u64, timeout: Duration) -> Result<Vec<u64>, PingPongError> {
+    let iox = |op: &'static str| move |e: &dyn std::fmt::Debug| PingPongError::Bus(BusError::iox(op, e));
+    let config = bus_config(run).map_err(PingPongError::Bus)?;
     let node = NodeBuilder::new().config(&config).create::<ipc::Service>().map_err(|e| iox("node")(&e))?;
     let open = |suffix: &str| {
         let name = format!("cordon/{run}/{suffix}");
@@ -371,16 +395,18 @@ fn event_pingpong(kv: &Kv, ping: bool) -> Result<ExitCode, String> {
     let (to_peer, from_peer) = if ping { ("ping.ev", "pong.ev") } else { ("pong.ev", "ping.ev") };
     let listener = open(from_peer)?.listener_builder().create().map_err(|e| iox("listener")(&e))?;
     let notifier = open(to_peer)?.notifier_builder().create().map_err(|e| iox("notifier")(&e))?;
-    let t_end = Instant::now() + Duration::from_secs(60);
+    let t_end = Instant::now() + timeout;
+    let mut rtt = Vec::new();
     if ping {
+        // wait for pong's hello
         let mut hello = false;
         while !hello {
             if Instant::now() > t_end {
-                return Err("event ping: pong never said hello".into());
+                return Err(PingPongError::Timeout("event ping: pong never said hello"));
             }
             listener.timed_wait(|_| hello = true, Duration::from_millis(50)).map_err(|e| iox("wait")(&e))?;
         }
-        let mut rtt = Vec::with_capacity(iters as usize);
+        rtt.reserve(iters as usize);
         for _ in 0..iters {
             let t0 = mono_ns();
             notifier.notify_with_custom_event_id(EventId::new(1)).map_err(|e| iox("notify")(&e))?;
@@ -388,17 +414,17 @@ fn event_pingpong(kv: &Kv, ping: bool) -> Result<ExitCode, String> {
             while !got {
                 listener.timed_wait(|_| got = true, Duration::from_secs(1)).map_err(|e| iox("wait")(&e))?;
                 if !got && Instant::now() > t_end {
-                    return Err("event ping: no pong".into());
+                    return Err(PingPongError::Timeout("event ping: no pong"));
                 }
             }
             rtt.push(mono_ns() - t0);
         }
         let _ = notifier.notify_with_custom_event_id(EventId::new(2));
-        write_words(&pingpong_file(&dir, "event", kv.str("same")? == "1"), &rtt)?;
     } else {
+        // hello until ping listens
         while notifier.notify().map_err(|e| iox("notify")(&e))? == 0 {
             if Instant::now() > t_end {
-                return Err("event pong: ping never listened".into());
+                return Err(PingPongError::Timeout("event pong: ping never listened"));
             }
             std::thread::sleep(Duration::from_millis(1));
         }
@@ -413,10 +439,25 @@ fn event_pingpong(kv: &Kv, ping: bool) -> Result<ExitCode, String> {
             }
         }
     }
+    Ok(rtt)
+}
+
+/// iceoryx2 event ping-pong child: `ping` measures the round trips, `pong` answers.
+fn event_pingpong(kv: &Kv, ping: bool) -> Result<ExitCode, String> {
+    pin(kv.opt("cpu")?);
+    let iters: u64 = kv.num("iters")?;
+    let run = RunId::new(kv.str("run")?).map_err(|e| e.to_string())?;
+    let dir = PathBuf::from(kv.str("dir")?);
+    let rtt = event_pingpong_rtt(&run, ping, iters, Duration::from_secs(60)).map_err(|e| e.to_string())?;
+    if ping {
+        write_words(&pingpong_file(&dir, "event", kv.str("same")? == "1"), &rtt)?;
+    }
     Ok(ExitCode::SUCCESS)
 }
 
-fn futex_op(word: &AtomicU32, op: i32, val: u32, timeout: Option<Duration>) {
+/// A raw `futex(2)` call on `word` (`FUTEX_WAIT` / `FUTEX_WAKE` with `val`,
+/// optional relative timeout); the result is ignored.
+pub fn futex_op(word: &AtomicU32, op: i32, val: u32, timeout: Option<Duration>) {
     let ts = timeout
         .map(|t| libc::timespec { tv_sec: t.as_secs() as libc::time_t, tv_nsec: t.subsec_nanos() as libc::c_long });
     let tsp = ts.as_ref().map_or(core::ptr::null(), |t| t as *const libc::timespec);
@@ -426,26 +467,27 @@ fn futex_op(word: &AtomicU32, op: i32, val: u32, timeout: Option<Duration>) {
     }
 }
 
-/// Raw futex ping-pong on one shared word: ping writes odd values, pong even.
-fn futex_pingpong(kv: &Kv, ping: bool) -> Result<ExitCode, String> {
-    pin(kv.opt("cpu")?);
-    let iters: u32 = kv.num("iters")?;
-    let dir = PathBuf::from(kv.str("dir")?);
-    let name = std::ffi::CString::new(format!("/cordon.{}.pingpong", kv.str("run")?)).map_err(|e| e.to_string())?;
+/// Raw futex ping-pong on one shared word (the shared memory object
+/// `/cordon.<run>.pingpong`): ping writes odd values, pong even. `ping` measures
+/// `iters` round trips (returned, in ns) and unlinks the object, `pong` answers
+/// (returns an empty vector). Gives up after `timeout`.
+pub fn futex_pingpong_rtt(run: &str, ping: bool, iters: u32, timeout: Duration) -> Result<Vec<u64>, PingPongError> {
+    let name =
+        std::ffi::CString::new(format!("/cordon.{run}.pingpong")).map_err(|e| PingPongError::Shm(e.to_string()))?;
     // SAFETY: plain libc calls; the mapping is never unmapped (the process exits).
     let word: &AtomicU32 = unsafe {
         let fd = libc::shm_open(name.as_ptr(), libc::O_RDWR | libc::O_CREAT, 0o600);
         if fd < 0 || libc::ftruncate(fd, 4096) != 0 {
-            return Err(format!("futex ping-pong: shm_open: {}", std::io::Error::last_os_error()));
+            return Err(PingPongError::Shm(format!("futex ping-pong: shm_open: {}", std::io::Error::last_os_error())));
         }
         let p = libc::mmap(core::ptr::null_mut(), 4096, libc::PROT_READ | libc::PROT_WRITE, libc::MAP_SHARED, fd, 0);
         libc::close(fd);
         if p == libc::MAP_FAILED {
-            return Err("futex ping-pong: mmap failed".into());
+            return Err(PingPongError::Shm("futex ping-pong: mmap failed".into()));
         }
         &*(p as *const AtomicU32)
     };
-    let t_end = Instant::now() + Duration::from_secs(60);
+    let t_end = Instant::now() + timeout;
     let wait_for = |want: u32| -> bool {
         loop {
             let v = word.load(Ordering::Acquire);
@@ -458,35 +500,48 @@ fn futex_pingpong(kv: &Kv, ping: bool) -> Result<ExitCode, String> {
             futex_op(word, libc::FUTEX_WAIT, v, Some(Duration::from_millis(100)));
         }
     };
+    // pong announces itself with HELLO
     const HELLO: u32 = 1_000_000_000;
+    let mut rtt = Vec::new();
     if ping {
         if !wait_for(HELLO) {
-            return Err("futex ping: no pong".into());
+            return Err(PingPongError::Timeout("futex ping: no pong"));
         }
         word.store(0, Ordering::Release);
-        let mut rtt = Vec::with_capacity(iters as usize);
+        rtt.reserve(iters as usize);
         for i in 0..iters {
             let t0 = mono_ns();
             word.store(2 * i + 1, Ordering::Release);
             futex_op(word, libc::FUTEX_WAKE, 1, None);
             if !wait_for(2 * i + 2) {
-                return Err("futex ping: pong stopped answering".into());
+                return Err(PingPongError::Timeout("futex ping: pong stopped answering"));
             }
             rtt.push(mono_ns() - t0);
         }
         // SAFETY: our own name.
         unsafe { libc::shm_unlink(name.as_ptr()) };
-        write_words(&pingpong_file(&dir, "futex", kv.str("same")? == "1"), &rtt)?;
     } else {
         word.store(HELLO, Ordering::Release);
         futex_op(word, libc::FUTEX_WAKE, 1, None);
         for i in 0..iters {
             if !wait_for(2 * i + 1) {
-                return Err("futex pong: ping stopped".into());
+                return Err(PingPongError::Timeout("futex pong: ping stopped"));
             }
             word.store(2 * i + 2, Ordering::Release);
             futex_op(word, libc::FUTEX_WAKE, 1, None);
         }
+    }
+    Ok(rtt)
+}
+
+/// Raw futex ping-pong child (see [`futex_pingpong_rtt`]).
+fn futex_pingpong(kv: &Kv, ping: bool) -> Result<ExitCode, String> {
+    pin(kv.opt("cpu")?);
+    let iters: u32 = kv.num("iters")?;
+    let dir = PathBuf::from(kv.str("dir")?);
+    let rtt = futex_pingpong_rtt(kv.str("run")?, ping, iters, Duration::from_secs(60)).map_err(|e| e.to_string())?;
+    if ping {
+        write_words(&pingpong_file(&dir, "futex", kv.str("same")? == "1"), &rtt)?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -69,6 +69,19 @@ use crate::names::RunId;
 use crate::spec::WakeStrategy;
 use child::{agent_file, coord_file, mono_ns, pingpong_file, read_words, world_file};
 
+/// Building blocks of the benchmark shared with the lockstep benchmark of the
+/// `cordon-busbench` binary (its own child roles); not a stable API.
+#[doc(hidden)]
+pub mod bench {
+    pub use super::child::{
+        answer, dummy_math, event_pingpong_rtt, futex_op, futex_pingpong_rtt, mono_ns, pin, vehicle, PingPongError,
+    };
+    pub use super::{spawn_in_group, wait_or_kill};
+}
+
+/// How often [`run`] polls a child for its exit.
+const POLL: Duration = Duration::from_millis(10);
+
 /// First argument of a child process of the benchmark.
 pub const CHILD_ARG: &str = "__cordon-bus-latency-child";
 
@@ -344,34 +357,44 @@ impl Spawner<'_> {
     /// Spawns a child in process group `pgid` (0: a new group led by the child),
     /// SIGKILLed if the parent dies.
     fn spawn(&self, role: &str, kv: &[(String, String)], pgid: i32) -> std::io::Result<Child> {
-        let parent = std::process::id() as i32;
         let mut cmd = Command::new(&self.launcher.program);
         cmd.args(&self.launcher.args)
             .arg(role)
             .args(kv.iter().map(|(k, v)| format!("{k}={v}")))
             .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .process_group(pgid);
-        // SAFETY: only async-signal-safe calls between fork and exec.
-        unsafe {
-            cmd.pre_exec(move || {
-                libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL);
-                if libc::getppid() != parent {
-                    libc::_exit(70);
-                }
-                Ok(())
-            });
-        }
-        cmd.spawn()
+            .stdout(Stdio::null());
+        spawn_in_group(&mut cmd, pgid)
     }
 }
 
-/// Waits for `child` until `deadline`, then SIGKILLs the group `pgid`.
-fn wait_or_kill(child: &mut Child, pgid: i32, deadline: Instant) -> Option<ExitStatus> {
+/// Spawns `cmd` in process group `pgid` (0: a new group led by the child); the
+/// child is SIGKILLed when this process dies (`PR_SET_PDEATHSIG`) and exits
+/// with 70 at once if this process is already gone.
+#[doc(hidden)]
+pub fn spawn_in_group(cmd: &mut Command, pgid: i32) -> std::io::Result<Child> {
+    let parent = std::process::id() as i32;
+    cmd.process_group(pgid);
+    // SAFETY: only async-signal-safe calls between fork and exec.
+    unsafe {
+        cmd.pre_exec(move || {
+            libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL);
+            if libc::getppid() != parent {
+                libc::_exit(70);
+            }
+            Ok(())
+        });
+    }
+    cmd.spawn()
+}
+
+/// Waits for `child` (polling every `poll`) until `deadline`, then SIGKILLs the
+/// group `pgid` and reaps `child`; `None` if it had to be killed.
+#[doc(hidden)]
+pub fn wait_or_kill(child: &mut Child, pgid: i32, deadline: Instant, poll: Duration) -> Option<ExitStatus> {
     loop {
         match child.try_wait() {
             Ok(Some(s)) => return Some(s),
-            Ok(None) if Instant::now() < deadline => std::thread::sleep(Duration::from_millis(10)),
+            Ok(None) if Instant::now() < deadline => std::thread::sleep(poll),
             _ => {
                 // SAFETY: signalling the process group we created, by id.
                 unsafe { libc::kill(-pgid, libc::SIGKILL) };
@@ -441,13 +464,13 @@ fn pingpong(sp: &Spawner, cfg: &LatencyConfig, kind: &'static str, cpus: (u32, u
     let ping = sp.spawn(&format!("{kind}-ping"), &with_cpu(cpus.0), pgid);
     let deadline = Instant::now() + Duration::from_secs(90);
     let st = match ping {
-        Ok(mut p) => wait_or_kill(&mut p, pgid, deadline),
+        Ok(mut p) => wait_or_kill(&mut p, pgid, deadline, POLL),
         Err(e) => {
-            wait_or_kill(&mut pong, pgid, Instant::now());
+            wait_or_kill(&mut pong, pgid, Instant::now(), POLL);
             return Err(e.to_string());
         }
     };
-    wait_or_kill(&mut pong, pgid, Instant::now() + Duration::from_secs(5));
+    wait_or_kill(&mut pong, pgid, Instant::now() + Duration::from_secs(5), POLL);
     let r = read_words(&pingpong_file(&dir, kind, same));
     let _ = std::fs::remove_dir_all(&dir);
     let _ = remove_run(&run_id);
@@ -546,7 +569,7 @@ fn run_row(sp: &Spawner, cfg: &LatencyConfig, n: u32, strategy: WakeStrategy, it
     let budget = Duration::from_secs(90)
         + Duration::from_millis(100) * n
         + Duration::from_micros(50 + 60 * u64::from(n)) * total as u32;
-    let status = wait_or_kill(&mut world, pgid, Instant::now() + budget);
+    let status = wait_or_kill(&mut world, pgid, Instant::now() + budget, POLL);
     match status {
         None => errors.push(format!("the world did not finish within {} s (killed)", budget.as_secs())),
         Some(s) if !s.success() => errors.push(format!("the world failed ({s})")),
@@ -554,7 +577,7 @@ fn run_row(sp: &Spawner, cfg: &LatencyConfig, n: u32, strategy: WakeStrategy, it
     }
     let others_deadline = Instant::now() + Duration::from_secs(20);
     for (name, c) in &mut others {
-        match wait_or_kill(c, pgid, others_deadline) {
+        match wait_or_kill(c, pgid, others_deadline, POLL) {
             Some(s) if s.success() => {}
             Some(s) => errors.push(format!("{name} failed ({s})")),
             None => errors.push(format!("{name} did not exit (killed)")),
