@@ -35,6 +35,7 @@ trap cleanup EXIT INT TERM
 "$bin/cordon-world" "${common[@]}" --out "$dir" &
 world=$!
 pids+=("$world")
+common+=(--world-pid "$world")
 "$bin/cordon-coordinator" "${common[@]}" &
 pids+=("$!")
 for ((i = 0; i < n_ugv; i++)); do "$bin/cordon-agent" "${common[@]}" --kind ugv --id "$i" & pids+=("$!"); done

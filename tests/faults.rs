@@ -213,8 +213,15 @@ fn after_a_crashed_run_clean_removes_its_leftovers_and_a_new_run_works() {
     let child = spawn(&d, &["--set", "run.stop_on_detection=false"]);
     let pid = child.id();
     let procs = wait_running(pid, 41);
-    // The launcher dies without cleaning up; its children follow (PR_SET_PDEATHSIG).
+    // A crash of the whole run: the launcher and every process of the run (one process
+    // group, the world's) die at once, nobody cleans up. (With only the launcher killed,
+    // PR_SET_PDEATHSIG gives the world a SIGTERM and it shuts the run down cleanly.)
+    let (world, _) = procs.iter().find(|(_, n)| n == "cordon-world").expect("world").clone();
     kill(pid, libc::SIGKILL);
+    // SAFETY: signalling the run's process group, which this test started.
+    unsafe {
+        libc::kill(-(world as i32), libc::SIGKILL);
+    }
     let _ = child.wait_with_output();
     assert_all_gone(&procs);
     let left = leftovers(&format!("-{pid}."));

@@ -11,8 +11,10 @@ use std::time::Duration;
 
 /// How long a process waits for its first frame (every process must come up first).
 pub const STARTUP: Duration = Duration::from_secs(60);
-/// Silence after which an agent or the coordinator decides the world is gone.
-pub const WORLD_SILENCE: Duration = Duration::from_secs(10);
+/// Silence after which an agent or the coordinator decides the world is gone even though
+/// its process still exists (a dead world is seen at once through its pid). Longer than
+/// any tick the world may legitimately spend waiting for a hung agent.
+pub const WORLD_SILENCE: Duration = Duration::from_secs(60);
 /// How often a waiting agent or coordinator checks that the world process lives.
 pub const WORLD_CHECK: Duration = Duration::from_millis(250);
 

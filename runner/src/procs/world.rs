@@ -170,8 +170,10 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &WorldOpts) -> Result<Summary, S
         if let Err(e) = port.publish_frame(&h, &vs) {
             break Err(format!("world: tick {tick}: {e}"));
         }
-        // Tick 0 holds the assignment (a decentralised auction runs inside it): more time.
-        let deadline = if tick == 0 { opts.tick_deadline.max(Duration::from_secs(30)) } else { opts.tick_deadline };
+        // With ugv.assignment = "auction" tick 0 holds the whole decentralised auction.
+        let auction = model.scenario.ugv.assignment == cordon_core::scenario::AssignmentKind::Auction;
+        let deadline =
+            if tick == 0 && auction { opts.tick_deadline.max(Duration::from_secs(30)) } else { opts.tick_deadline };
         let got = match gather(&mut port, model, &world, tick, &pids, coordinator_pid, deadline) {
             Ok(g) => g,
             Err(e) => break Err(e),
