@@ -54,8 +54,8 @@ pub fn full() -> &'static Fixture {
     F.get_or_init(|| make("full", &["run.stop_on_detection=false"]))
 }
 
-/// The paper mission as configured: it stops at the detection.
+/// The paper mission stopping at the detection (`run.stop_on_detection = true`).
 pub fn stopped() -> &'static Fixture {
     static F: OnceLock<Fixture> = OnceLock::new();
-    F.get_or_init(|| make("stopped", &[]))
+    F.get_or_init(|| make("stopped", &["run.stop_on_detection=true"]))
 }
