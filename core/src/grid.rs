@@ -15,7 +15,7 @@
 //! stray vehicle kilometres away costs nothing. Non-finite positions fall back to the
 //! brute-force definition so that even then the answers agree.
 
-use crate::collision::{PairTerm, Shell};
+use crate::collision::Shell;
 use crate::geometry::V2;
 use crate::navigation::{NavParams, NavTerms};
 
@@ -192,18 +192,7 @@ pub fn log_beta(pos: &[V2], alive: &[bool], lists: &NeighbourLists, shell: &Shel
             if j <= i {
                 continue;
             }
-            // the same two-stage test as global_log_beta: metric, then scaled
-            let dm = pos[i] - pos[j];
-            let d2 = dm.norm_squared();
-            if d2 >= reach2 {
-                continue;
-            }
-            let d = dm / length_unit;
-            match shell.pair(d.norm_squared()) {
-                PairTerm::Far => {}
-                PairTerm::Near { ln_beta_tilde, .. } => b += 2.0 * ln_beta_tilde,
-                PairTerm::Breach => breaches += 1,
-            }
+            crate::navigation::add_pair(&mut b, &mut breaches, pos[i] - pos[j], shell, length_unit, reach2);
         }
     }
     (b, breaches)

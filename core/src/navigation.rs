@@ -122,20 +122,25 @@ pub fn global_log_beta(pos: &[V2], alive: &[bool], shell: &Shell, length_unit: f
             if !alive[j] {
                 continue;
             }
-            let dm = pos[i] - pos[j];
-            let d2 = dm.norm_squared();
-            if d2 >= reach2 {
-                continue;
-            }
-            let d = dm / length_unit;
-            match shell.pair(d.norm_squared()) {
-                PairTerm::Far => {}
-                PairTerm::Near { ln_beta_tilde, .. } => b += 2.0 * ln_beta_tilde,
-                PairTerm::Breach => breaches += 1,
-            }
+            add_pair(&mut b, &mut breaches, pos[i] - pos[j], shell, length_unit, reach2);
         }
     }
     (b, breaches)
+}
+
+/// One unordered pair's share of B (both ordered pairs) for the metric offset `dm`,
+/// with `reach2 = eps^2 L^2`: a metric test first (cheap), then the scaled shell.
+/// Shared by [`global_log_beta`] and the grid version, so both give the same bits.
+pub(crate) fn add_pair(b: &mut f64, breaches: &mut u32, dm: V2, shell: &Shell, length_unit: f64, reach2: f64) {
+    if dm.norm_squared() >= reach2 {
+        return;
+    }
+    let d = dm / length_unit;
+    match shell.pair(d.norm_squared()) {
+        PairTerm::Far => {}
+        PairTerm::Near { ln_beta_tilde, .. } => *b += 2.0 * ln_beta_tilde,
+        PairTerm::Breach => *breaches += 1,
+    }
 }
 
 /// Global UGV terms: gamma = sum_i |x^_i - x^_di|^2 and B (DESIGN 2.2).
