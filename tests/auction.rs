@@ -5,9 +5,9 @@
 
 mod common;
 
-use common::{bin, paper, root, tmpdir};
+use common::{bin, leftovers, paper, root, summary, tmpdir};
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::sync::Mutex;
 use std::time::Instant;
@@ -41,31 +41,8 @@ fn run(dir: &Path, extra: &[&str]) -> (String, u32) {
     (err, pid)
 }
 
-fn summary(dir: &Path) -> serde_json::Value {
-    serde_json::from_slice(&fs::read(dir.join("summary.json")).expect("summary")).expect("json")
-}
-
 fn total(dir: &Path) -> f64 {
     summary(dir)["assignment_total_m"].as_f64().expect("assignment_total_m")
-}
-
-fn leftovers(needle: &str) -> Vec<PathBuf> {
-    fn walk(d: &Path, needle: &str, out: &mut Vec<PathBuf>) {
-        for e in fs::read_dir(d).into_iter().flatten().flatten() {
-            let p = e.path();
-            if p.to_string_lossy().contains(needle) {
-                out.push(p.clone());
-            }
-            if p.is_dir() {
-                walk(&p, needle, out);
-            }
-        }
-    }
-    let mut v = Vec::new();
-    for d in ["/dev/shm", "/tmp/iceoryx2"] {
-        walk(Path::new(d), needle, &mut v);
-    }
-    v
 }
 
 #[test]

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{bin, paper, root, tmpdir};
+use common::{bin, leftovers, paper, root, summary, tmpdir};
 use std::fs;
 use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
@@ -37,10 +37,6 @@ fn spawn(dir: &Path, extra: &[&str]) -> Child {
 
 fn run(dir: &Path, extra: &[&str]) -> Output {
     spawn(dir, extra).wait_with_output().expect("wait")
-}
-
-fn summary(dir: &Path) -> serde_json::Value {
-    serde_json::from_slice(&fs::read(dir.join("summary.json")).expect("summary.json")).expect("json")
 }
 
 fn children(pid: u32) -> Vec<(u32, String)> {
@@ -81,23 +77,6 @@ fn kill(pid: u32, sig: i32) {
     unsafe {
         libc::kill(pid as i32, sig);
     }
-}
-
-fn leftovers(needle: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut dirs = vec![std::path::PathBuf::from("/dev/shm"), std::path::PathBuf::from("/tmp/iceoryx2")];
-    while let Some(d) = dirs.pop() {
-        for e in fs::read_dir(&d).into_iter().flatten().flatten() {
-            let p = e.path();
-            if p.is_dir() {
-                dirs.push(p.clone());
-            }
-            if p.to_string_lossy().contains(needle) {
-                out.push(p.to_string_lossy().to_string());
-            }
-        }
-    }
-    out
 }
 
 #[test]

@@ -3,9 +3,9 @@
 
 mod common;
 
-use common::{bin, paper, root, tmpdir};
+use common::{bin, leftovers, paper, root, tmpdir};
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
@@ -75,26 +75,6 @@ fn processes() -> Vec<(u32, u32, String)> {
         v.push((pid, ppid, comm));
     }
     v
-}
-
-fn leftovers(run_id_part: &str) -> Vec<PathBuf> {
-    let mut v = Vec::new();
-    for d in ["/dev/shm", "/tmp/iceoryx2"] {
-        walk(Path::new(d), run_id_part, &mut v);
-    }
-    v
-}
-
-fn walk(d: &Path, needle: &str, out: &mut Vec<PathBuf>) {
-    for e in fs::read_dir(d).into_iter().flatten().flatten() {
-        let p = e.path();
-        if p.to_string_lossy().contains(needle) {
-            out.push(p.clone());
-        }
-        if p.is_dir() {
-            walk(&p, needle, out);
-        }
-    }
 }
 
 #[test]

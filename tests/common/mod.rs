@@ -32,3 +32,26 @@ pub fn tmpdir(tag: &str) -> PathBuf {
 pub fn cordon(args: &[&str]) -> Output {
     Command::new(bin("cordon")).args(args).current_dir(root()).output().expect("run cordon")
 }
+
+/// `summary.json` of a run directory.
+pub fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(dir.join("summary.json")).expect("summary.json")).expect("json")
+}
+
+/// Every entry under /dev/shm and /tmp/iceoryx2 whose path contains `needle` (a run id).
+pub fn leftovers(needle: &str) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut dirs = vec![PathBuf::from("/dev/shm"), PathBuf::from("/tmp/iceoryx2")];
+    while let Some(d) = dirs.pop() {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                dirs.push(p.clone());
+            }
+            if p.to_string_lossy().contains(needle) {
+                out.push(p);
+            }
+        }
+    }
+    out
+}

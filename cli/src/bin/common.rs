@@ -5,6 +5,22 @@ use cordon_core::model::Model;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+/// `--kind ugv|uav`.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum KindArg {
+    Ugv,
+    Uav,
+}
+
+impl From<KindArg> for cordon_core::frame::Kind {
+    fn from(k: KindArg) -> Self {
+        match k {
+            KindArg::Ugv => cordon_core::frame::Kind::Ugv,
+            KindArg::Uav => cordon_core::frame::Kind::Uav,
+        }
+    }
+}
+
 /// The arguments every process of a run takes.
 #[derive(clap::Args)]
 pub struct RunArgs {

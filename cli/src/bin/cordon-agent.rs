@@ -3,15 +3,9 @@
 #[path = "common.rs"]
 mod common;
 
-use clap::{Parser, ValueEnum};
+use clap::Parser;
 use cordon_core::frame::Kind;
 use std::process::ExitCode;
-
-#[derive(Clone, Copy, ValueEnum)]
-enum KindArg {
-    Ugv,
-    Uav,
-}
 
 #[derive(Parser)]
 #[command(about = "cordon agent process: one vehicle's control from its neighbours in shared memory")]
@@ -22,7 +16,7 @@ struct Args {
     #[arg(long)]
     world_pid: Option<u32>,
     #[arg(long, value_enum)]
-    kind: KindArg,
+    kind: common::KindArg,
     /// Vehicle id within its kind (0-based).
     #[arg(long)]
     id: usize,
@@ -35,10 +29,7 @@ fn main() -> ExitCode {
         Ok(x) => x,
         Err(c) => return c,
     };
-    let kind = match a.kind {
-        KindArg::Ugv => Kind::Ugv,
-        KindArg::Uav => Kind::Uav,
-    };
+    let kind = Kind::from(a.kind);
     match cordon_runner::procs::agent::run(&model, &spec, kind, a.id, a.world_pid) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => common::fail(1, &e),

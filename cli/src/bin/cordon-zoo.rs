@@ -35,12 +35,6 @@ enum Mode {
     Never,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum KindArg {
-    Ugv,
-    Uav,
-}
-
 #[derive(Parser)]
 struct Args {
     #[command(flatten)]
@@ -48,7 +42,7 @@ struct Args {
     #[arg(long)]
     world_pid: Option<u32>,
     #[arg(long, value_enum)]
-    kind: KindArg,
+    kind: common::KindArg,
     #[arg(long)]
     id: usize,
     #[arg(long, value_enum)]
@@ -73,10 +67,7 @@ fn main() -> ExitCode {
             libc::signal(libc::SIGTERM, libc::SIG_IGN);
         }
     }
-    let kind = match a.kind {
-        KindArg::Ugv => Kind::Ugv,
-        KindArg::Uav => Kind::Uav,
-    };
+    let kind = Kind::from(a.kind);
     let bid = bus_id(&model, kind, a.id);
     let Ok(mut port) = AgentPort::new(&spec, bid) else { return common::fail(1, "zoo: port") };
     let mut rogue = if a.mode == Mode::OtherId { AgentPort::new(&spec, a.arg as u32).ok() } else { None };
