@@ -70,9 +70,52 @@ impl Segment {
     }
 }
 
+/// The closest pair of `points` at most `within` apart (metres), as `(i, j, distance)`
+/// with i < j; None when every pair is farther apart. Cells of side `within` in a hash:
+/// O(n) for points that are spread out. Ties go to the lowest (i, j).
+pub fn closest_pair_within(points: &[V2], within: f64) -> Option<(usize, usize, f64)> {
+    if !(within > 0.0) || !within.is_finite() {
+        return None;
+    }
+    // padded so that rounding in the cell index never separates a pair at `within`
+    let cell = within * (1.0 + 1e-9);
+    let key = |p: V2| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
+    let mut cells: std::collections::HashMap<(i64, i64), Vec<usize>> = std::collections::HashMap::new();
+    for (i, p) in points.iter().enumerate() {
+        cells.entry(key(*p)).or_default().push(i);
+    }
+    let mut best: Option<(usize, usize, f64)> = None;
+    for (i, p) in points.iter().enumerate() {
+        let (cx, cy) = key(*p);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                let Some(js) = cells.get(&(cx.saturating_add(dx), cy.saturating_add(dy))) else { continue };
+                for &j in js.iter().filter(|&&j| j > i) {
+                    let d = (p - points[j]).norm();
+                    let better = best.is_none_or(|(bi, bj, bd)| d < bd || (d == bd && (i, j) < (bi, bj)));
+                    if d <= within && better {
+                        best = Some((i, j, d));
+                    }
+                }
+            }
+        }
+    }
+    best
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn closest_pair_within_a_distance() {
+        let pts = [V2::new(0.0, 0.0), V2::new(100.0, 0.0), V2::new(250.0, 0.0), V2::new(100.0, 50.0)];
+        assert_eq!(closest_pair_within(&pts, 100.0), Some((1, 3, 50.0)));
+        assert_eq!(closest_pair_within(&pts, 40.0), None);
+        // exactly `within` apart counts
+        assert_eq!(closest_pair_within(&pts[..2], 100.0), Some((0, 1, 100.0)));
+        assert_eq!(closest_pair_within(&[], 1.0), None);
+    }
 
     #[test]
     fn saturate_clips_only_long_vectors() {

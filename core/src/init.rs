@@ -16,15 +16,29 @@ pub struct InitialState {
 }
 
 /// Points drawn by `draw` until every pair is farther apart than `min_sep`.
-/// None when `tries` draws in a row failed (the scenario validation makes that rare).
+/// None when 100 000 draws in a row failed (the scenario validation makes that rare).
+/// A draw is tested against the points in the 3 x 3 cells of side `min_sep` around it
+/// only: the same decision as testing every point, in O(1).
 fn place(n: usize, min_sep: f64, rng: &mut Rng, mut draw: impl FnMut(&mut Rng) -> V2) -> Option<Vec<V2>> {
     let mut pts: Vec<V2> = Vec::with_capacity(n);
     let min2 = min_sep * min_sep;
+    let cell = min_sep * (1.0 + 1e-9);
+    let key = |p: V2| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
+    let mut cells: std::collections::HashMap<(i64, i64), Vec<usize>> = std::collections::HashMap::new();
     while pts.len() < n {
         let mut placed = false;
         for _ in 0..100_000 {
             let c = draw(rng);
-            if pts.iter().all(|q| (q - c).norm_squared() > min2) {
+            let (cx, cy) = key(c);
+            let clear = (-1..=1).all(|dx: i64| {
+                (-1..=1).all(|dy: i64| {
+                    cells
+                        .get(&(cx.saturating_add(dx), cy.saturating_add(dy)))
+                        .is_none_or(|v| v.iter().all(|&j| (pts[j] - c).norm_squared() > min2))
+                })
+            });
+            if clear {
+                cells.entry((cx, cy)).or_default().push(pts.len());
                 pts.push(c);
                 placed = true;
                 break;
@@ -61,7 +75,7 @@ pub fn initial_state(s: &Scenario) -> Result<InitialState, String> {
     let part = s.partition()?;
     let a = part.area;
     let drawn = V2::new(rt.range(a.x_min, a.x_max), rt.range(a.y_min, a.y_max));
-    let target_start = s.target.start.map(|p| V2::new(p[0], p[1])).unwrap_or(drawn);
+    let target_start = s.target.start.point().map(|p| V2::new(p[0], p[1])).unwrap_or(drawn);
     let target_heading = rt.range(0.0, std::f64::consts::TAU);
     Ok(InitialState { ugv_pos, uav_pos, uav_vel, target_start, target_heading })
 }

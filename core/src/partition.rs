@@ -30,6 +30,29 @@ pub struct Partition {
 #[derive(Debug, Clone, PartialEq)]
 pub struct PartitionError(pub String);
 
+/// Most guard points a partition may have; [`Partition::new`] refuses more before it
+/// allocates anything (the scenario's own limit, one UGV per point, is lower).
+pub const MAX_GUARD_POINTS: f64 = (1u64 << 20) as f64;
+
+/// The number of guard points `layout` would have, computed without building it (in
+/// f64, so that absurd inputs give a large number or NaN, never an overflow):
+/// columns: `(columns + 1)(ceil(H / s) + 1) + 2 columns (ceil(W / s) - 1)`;
+/// cells: `2 a k (k + 1)` with `a = ceil(W / (2 r_d))`.
+pub fn guard_point_count(layout: &Layout) -> f64 {
+    match *layout {
+        Layout::Columns { columns, width, height, spacing } => {
+            let c = f64::from(columns);
+            let per_edge = (height / spacing).ceil() + 1.0;
+            let per_row = (width / spacing).ceil();
+            (c + 1.0) * per_edge + 2.0 * c * (per_row - 1.0).max(0.0)
+        }
+        Layout::Cells { k, width, detection_range } => {
+            let k = f64::from(k);
+            2.0 * (width / (2.0 * detection_range)).ceil() * k * (k + 1.0)
+        }
+    }
+}
+
 /// `n` evenly spaced points from a to b, both ends included (n >= 2).
 fn spaced_inclusive(a: V2, b: V2, n: usize) -> impl Iterator<Item = V2> {
     (0..n).map(move |i| a + (b - a) * (i as f64 / (n - 1) as f64))
@@ -37,6 +60,10 @@ fn spaced_inclusive(a: V2, b: V2, n: usize) -> impl Iterator<Item = V2> {
 
 impl Partition {
     pub fn new(layout: Layout) -> Result<Self, PartitionError> {
+        let n = guard_point_count(&layout);
+        if !(n <= MAX_GUARD_POINTS) {
+            return Err(PartitionError(format!("{n} guard points: allowed at most {MAX_GUARD_POINTS}")));
+        }
         match layout {
             Layout::Columns { columns, width, height, spacing } => {
                 if columns == 0 || !(width > 0.0) || !(height > 0.0) || !(spacing > 0.0) {
@@ -144,6 +171,25 @@ mod tests {
             }
         }
         assert!((dmin - 187.5).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_count_is_known_before_anything_is_built() {
+        for l in [
+            Layout::Columns { columns: 4, width: 375.0, height: 1500.0, spacing: 300.0 },
+            Layout::Columns { columns: 3, width: 700.0, height: 1000.0, spacing: 250.0 },
+            Layout::Columns { columns: 1, width: 100.0, height: 100.0, spacing: 300.0 },
+            Layout::Cells { k: 3, width: 1000.0, detection_range: 300.0 },
+            Layout::Cells { k: 70, width: 600.0, detection_range: 300.0 },
+        ] {
+            assert_eq!(guard_point_count(&l), Partition::new(l).unwrap().guard_points.len() as f64, "{l:?}");
+        }
+        // 1500 m / 1e-5 m: ~7.5e8 points; refused without allocating them
+        let absurd = Layout::Columns { columns: 4, width: 375.0, height: 1500.0, spacing: 1e-5 };
+        assert!(guard_point_count(&absurd) > 7e8);
+        assert!(Partition::new(absurd).is_err());
+        let tiny_range = Layout::Cells { k: 64, width: 1e7, detection_range: 1e-300 };
+        assert!(Partition::new(tiny_range).is_err());
     }
 
     #[test]

@@ -17,7 +17,8 @@ pub const FILE: &str = "coverage.svg";
 
 pub fn svg(run: &Run, model: &Model) -> Result<String, String> {
     run.ticks.first().ok_or("run.bin holds no tick")?;
-    let (rasters, fractions) = sweep_coverage(run, model);
+    let cov = sweep_coverage(run, model);
+    let (rasters, fractions) = (cov.rasters(), cov.fractions());
     let track: Vec<(f64, f64)> = run.ticks.iter().map(|k| c::pt(k.target)).collect();
     let det = detection(run, model);
     let mut b = Bounds::empty();
@@ -59,7 +60,7 @@ pub fn svg(run: &Run, model: &Model) -> Result<String, String> {
         chart
             .draw_series(holes.iter().map(|r| Rectangle::new([(r.x_min, r.y_min), (r.x_max, r.y_max)], uc.filled())))
             .map_err(c::pe)?
-            .label(format!("never under a footprint ({:.0} m cells)", cordon_core::coverage::CELL_M))
+            .label(format!("never under a footprint ({:.0} m cells)", cov.cell_m()))
             .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], ul.filled()));
         chart
             .draw_series(model.partition.columns.iter().map(|r| {

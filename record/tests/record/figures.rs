@@ -134,9 +134,9 @@ fn coverage_matches_the_world_and_marks_the_detection() {
     assert_eq!(n["detection"], 1);
     assert!(has_text(&t, "found by"));
     let run = read_run(&f.dir.join(RUN_BIN)).unwrap();
-    let (rasters, fractions) = sweep_coverage(&run, &f.model);
-    assert_eq!(fractions, f.coverage);
-    for (r, c) in rasters.iter().zip(&f.coverage) {
+    let cov = sweep_coverage(&run, &f.model);
+    assert_eq!(cov.fractions(), f.coverage);
+    for (r, c) in cov.rasters().iter().zip(&f.coverage) {
         assert_eq!(r.fraction(), *c);
     }
 }

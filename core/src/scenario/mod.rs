@@ -1,0 +1,187 @@
+//! Scenario files (DESIGN 4): parsing with unknown keys rejected, every default filled
+//! in, every value range-checked, and `--set section.key=value` overrides.
+//!
+//! Every key is declared once, in [`keys`]; the checks that need several keys or the
+//! derived layout are in [`cross`] (scenarios that cannot succeed by construction).
+//! Errors name the file, the key and the allowed range, on one line
+//! (`file: key: message`); nothing here panics on user input, and nothing derived from
+//! input is allocated before its size is checked.
+
+pub mod check;
+mod cross;
+pub mod keys;
+
+pub use keys::{
+    all_keys, defaults, Area, AssignmentKind, Comm, Layout, Nav, RawScenario, Run, Start, TargetSpec, Uav, Ugv,
+    MAX_LEN, MAX_UAVS, MAX_UGVS,
+};
+
+use crate::partition::{Layout as PartitionLayout, Partition};
+use check::Check;
+use serde::Serialize;
+
+/// A scenario error: `file: key: message`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioError {
+    pub file: String,
+    pub key: String,
+    pub message: String,
+}
+
+impl std::fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.key.is_empty() {
+            write!(f, "{}: {}", self.file, self.message)
+        } else {
+            write!(f, "{}: {}: {}", self.file, self.key, self.message)
+        }
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+/// A complete, validated scenario: every default filled in.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Scenario {
+    pub run: Run,
+    pub area: Area,
+    pub ugv: Ugv,
+    pub uav: Uav,
+    pub target: TargetSpec,
+    pub comm: Comm,
+}
+
+/// Where errors point: the file being read.
+pub(crate) struct Ctx<'a> {
+    file: &'a str,
+}
+
+impl Ctx<'_> {
+    pub(crate) fn err(&self, key: &str, message: impl Into<String>) -> ScenarioError {
+        ScenarioError { file: self.file.to_string(), key: key.to_string(), message: message.into() }
+    }
+
+    pub(crate) fn required(&self, key: &str) -> ScenarioError {
+        self.err(key, "required")
+    }
+
+    pub(crate) fn check<T>(&self, key: &str, v: &T, c: &impl Check<T>) -> Result<(), ScenarioError> {
+        c.check(v).map_err(|m| self.err(key, m))
+    }
+}
+
+/// Parse TOML text `src` read from `file` (used in messages), apply `overrides`
+/// (`section.key=value`, TOML value syntax; a bare word is taken as a string) and
+/// resolve it. `stem` is the default run name.
+pub fn parse(src: &str, file: &str, stem: &str, overrides: &[String]) -> Result<Scenario, ScenarioError> {
+    let ctx = Ctx { file };
+    let mut table: toml::Table = src.parse().map_err(|e: toml::de::Error| {
+        let msg = e.message().replace('\n', " ");
+        let at = e
+            .span()
+            .map(|s| line_col(src, s.start))
+            .map(|(l, c)| format!("line {l}, column {c}: "))
+            .unwrap_or_default();
+        ctx.err("", format!("{at}invalid TOML: {msg}"))
+    })?;
+    for o in overrides {
+        apply_override(&mut table, o).map_err(|m| ScenarioError {
+            file: "--set".into(),
+            key: o.clone(),
+            message: m,
+        })?;
+    }
+    let raw: RawScenario = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+        let path = e.path().to_string();
+        let mut inner = e.into_inner().to_string().replace('\n', " ");
+        // toml appends " in `key`": the key is already named in front.
+        if let Some(i) = inner.rfind(" in `") {
+            inner.truncate(i);
+        }
+        let inner = inner.trim().to_string();
+        let key = if path == "." { String::new() } else { path };
+        ctx.err(&key, inner)
+    })?;
+    resolve(&raw, file, stem)
+}
+
+fn line_col(src: &str, byte: usize) -> (usize, usize) {
+    let before = &src[..byte.min(src.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    (line, col)
+}
+
+fn apply_override(table: &mut toml::Table, o: &str) -> Result<(), String> {
+    let (key, value) = o.split_once('=').ok_or("expected section.key=value")?;
+    let key = key.trim();
+    let (section, field) = key.split_once('.').ok_or("the key must be section.key")?;
+    if section.is_empty() || field.is_empty() || field.contains('.') {
+        return Err("the key must be section.key".into());
+    }
+    let value = value.trim();
+    let parsed = format!("v = {value}").parse::<toml::Table>().ok().and_then(|mut t| t.remove("v"));
+    let v = parsed.unwrap_or_else(|| toml::Value::String(value.to_string()));
+    let sec = table.entry(section.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    match sec {
+        toml::Value::Table(t) => {
+            t.insert(field.to_string(), v);
+            Ok(())
+        }
+        _ => Err(format!("`{section}` is not a section")),
+    }
+}
+
+/// Fill in every default and check every value, key by key, then across keys.
+pub fn resolve(raw: &RawScenario, file: &str, stem: &str) -> Result<Scenario, ScenarioError> {
+    let c = Ctx { file };
+    let run = Run::resolve(&raw.run, &c, stem)?;
+    let ugv = Ugv::resolve(&raw.ugv, &c)?;
+    let area = Area::resolve(&raw.area, &c, &ugv)?;
+    let uav = Uav::resolve(&raw.uav, &c, area.column_width)?;
+    let target = TargetSpec::resolve(&raw.target, &c)?;
+    let comm = Comm::resolve(&raw.comm, &c)?;
+    let mut s = Scenario { run, area, ugv, uav, target, comm };
+    cross::check(&mut s, &c)?;
+    Ok(s)
+}
+
+impl Area {
+    /// Number of columns (columns layout) or k (cells layout).
+    pub fn count(&self) -> u32 {
+        self.columns.or(self.cells).unwrap_or(0)
+    }
+}
+
+impl Scenario {
+    /// The partition's layout (DESIGN 2.5); nothing is built.
+    pub fn layout(&self) -> PartitionLayout {
+        let a = &self.area;
+        match a.layout {
+            Layout::Columns => PartitionLayout::Columns {
+                columns: a.count(),
+                width: a.column_width,
+                height: a.height.unwrap_or(0.0),
+                spacing: a.guard_spacing.unwrap_or(self.ugv.detection_range),
+            },
+            Layout::Cells => PartitionLayout::Cells {
+                k: a.count(),
+                width: a.column_width,
+                detection_range: self.ugv.detection_range,
+            },
+        }
+    }
+
+    /// The derived partition (DESIGN 2.5).
+    pub fn partition(&self) -> Result<Partition, String> {
+        Partition::new(self.layout()).map_err(|e| e.0)
+    }
+
+    /// The complete effective scenario as TOML (the `resolved.toml`): every key.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_else(|e| format!("# serialisation failed: {e}\n"))
+    }
+}
+
+#[cfg(test)]
+mod tests;
