@@ -29,14 +29,13 @@ fn check_full_mission(motion: &[&str]) -> Vec<String> {
         let lb = m.go_time_lower_bound_s.unwrap_or(f64::NAN);
         assert!(go >= lb - 1e-9, "go before its lower bound?");
         rows.push(format!(
-            "| {seed} | {go:.1} | {lb:.1} | {:.3} | {:.1} | {:.1} | {:.0} | {:.0} | {:.1} {} {} |",
+            "| {seed} | {go:.1} | {lb:.1} | {:.3} | {:.1} | {:.1} | {:.0} | {:.0} | {:.1} {} |",
             go / lb,
             m.sweep_end_time_s.unwrap_or(f64::NAN) - go,
             m.min_ugv_separation_m,
             m.ugv_distance_m,
             m.uav_distance_m,
             d.time_s,
-            d.by.name(),
             d.agent
         ));
     }

@@ -2,8 +2,8 @@
 
 use clap::{Parser, Subcommand};
 use cordon_core::model::Model;
+use cordon_record::output::{write_resolved, CsvLog, Summary};
 use cordon_runner::{inproc, launch, load};
-use cordon_world::output::{write_resolved, CsvLog, Summary};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -241,7 +241,8 @@ fn run(
     pb.finish_and_clear();
     log.finish().map_err(Failure::Run)?;
     bin.finish(world.metrics.detection.as_ref()).map_err(Failure::Run)?;
-    let mut summary = Summary::new(&model, &world, "inproc", start.elapsed().as_secs_f64());
+    let mut summary =
+        Summary::new(&model, &world.metrics, &world.fence_gaps(), "inproc", start.elapsed().as_secs_f64());
     summary.interrupted = interrupted;
     summary.write(&dir).map_err(Failure::Run)?;
     figures(&dir);
@@ -349,7 +350,7 @@ fn one_line(s: &Summary, dir: &Path) -> String {
 fn check(path: &Path, seed: Option<u64>, set: &[String], resolved: Option<&Path>) -> Result<(), Failure> {
     let m = model(path, seed, set.to_vec())?;
     if let Some(r) = resolved {
-        cordon_world::output::write_atomic(r, m.scenario.to_toml().as_bytes()).map_err(Failure::Run)?;
+        cordon_record::output::write_atomic(r, m.scenario.to_toml().as_bytes()).map_err(Failure::Run)?;
     }
     let s = &m.scenario;
     let p = &m.partition;
@@ -450,10 +451,10 @@ fn sweep(path: &Path, seeds: &str, set: Vec<String>, jobs: Option<usize>, out: O
         csv.push_str(&r.csv());
         csv.push('\n');
     }
-    cordon_world::output::write_atomic(&dir.join("seeds.csv"), csv.as_bytes()).map_err(Failure::Run)?;
+    cordon_record::output::write_atomic(&dir.join("seeds.csv"), csv.as_bytes()).map_err(Failure::Run)?;
     let agg = sw::aggregate(&rows);
     let json = serde_json::to_string_pretty(&agg).map_err(|e| Failure::Run(e.to_string()))?;
-    cordon_world::output::write_atomic(&dir.join("aggregate.json"), json.as_bytes()).map_err(Failure::Run)?;
+    cordon_record::output::write_atomic(&dir.join("aggregate.json"), json.as_bytes()).map_err(Failure::Run)?;
     let (head, row) = sw::markdown(&m.scenario.run.name, &agg);
     println!("{head}\n{row}");
     eprintln!(

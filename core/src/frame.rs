@@ -1,12 +1,14 @@
 //! The data that crosses the role boundaries each tick (DESIGN 3): what the world
 //! publishes (frame), what the coordinator publishes (globals, goals) and what an agent
-//! sends back (control). The wire crate mirrors these field for field.
+//! sends back (a control). The wire crate (`cordon-bus`) has the one `#[repr(C)]` shape
+//! of each and the only conversions; run.bin encodes these very types.
 
 use crate::geometry::V2;
 use crate::switching::Phase;
+use serde::{Deserialize, Serialize};
 
-/// Vehicle kind; ids are per kind (UGV 0..n_ugv, UAV 0..n_uav).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// Vehicle kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum Kind {
     Ugv,
     Uav,
@@ -21,8 +23,88 @@ impl Kind {
     }
 }
 
+/// One vehicle: its kind and its index within the kind (UGV 0..n_ugv, UAV 0..n_uav).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct AgentId {
+    pub kind: Kind,
+    pub index: usize,
+}
+
+impl AgentId {
+    pub fn ugv(index: usize) -> Self {
+        AgentId { kind: Kind::Ugv, index }
+    }
+
+    pub fn uav(index: usize) -> Self {
+        AgentId { kind: Kind::Uav, index }
+    }
+}
+
+impl std::fmt::Display for AgentId {
+    /// `ugv 3`, `uav 1` (as in summary.json and every message).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} {}", self.kind.name(), self.index)
+    }
+}
+
+/// The fleet and its one numbering of all vehicles: UGVs first (`0..n_ugv`), then UAVs
+/// (`n_ugv..n_ugv + n_uav`). The number is what the wire and every per-run list use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Fleet {
+    pub n_ugv: usize,
+    pub n_uav: usize,
+}
+
+impl Fleet {
+    /// Vehicles in all.
+    pub fn len(&self) -> usize {
+        self.n_ugv + self.n_uav
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Whether `a` is one of this fleet's vehicles.
+    pub fn contains(&self, a: AgentId) -> bool {
+        a.index < self.count(a.kind)
+    }
+
+    /// Vehicles of one kind.
+    pub fn count(&self, kind: Kind) -> usize {
+        match kind {
+            Kind::Ugv => self.n_ugv,
+            Kind::Uav => self.n_uav,
+        }
+    }
+
+    /// The fleet-wide number of `a` (its index in frames and lists).
+    pub fn number(&self, a: AgentId) -> usize {
+        match a.kind {
+            Kind::Ugv => a.index,
+            Kind::Uav => self.n_ugv + a.index,
+        }
+    }
+
+    /// The vehicle with fleet-wide number `n`, None outside the fleet.
+    pub fn agent(&self, n: usize) -> Option<AgentId> {
+        if n < self.n_ugv {
+            Some(AgentId::ugv(n))
+        } else if n < self.len() {
+            Some(AgentId::uav(n - self.n_ugv))
+        } else {
+            None
+        }
+    }
+
+    /// Every vehicle in number order.
+    pub fn iter(&self) -> impl Iterator<Item = AgentId> + '_ {
+        (0..self.n_ugv).map(AgentId::ugv).chain((0..self.n_uav).map(AgentId::uav))
+    }
+}
+
 /// One vehicle as the world publishes it.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Vehicle {
     /// m.
     pub pos: V2,
@@ -32,7 +114,7 @@ pub struct Vehicle {
 }
 
 /// The world's state at tick t.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Frame {
     pub tick: u64,
     /// s = tick * dt.
@@ -44,8 +126,23 @@ pub struct Frame {
     pub uavs: Vec<Vehicle>,
 }
 
+impl Frame {
+    /// The fleet this frame holds.
+    pub fn fleet(&self) -> Fleet {
+        Fleet { n_ugv: self.ugvs.len(), n_uav: self.uavs.len() }
+    }
+
+    /// One vehicle's state, None outside the frame.
+    pub fn vehicle(&self, a: AgentId) -> Option<&Vehicle> {
+        match a.kind {
+            Kind::Ugv => self.ugvs.get(a.index),
+            Kind::Uav => self.uavs.get(a.index),
+        }
+    }
+}
+
 /// What the coordinator publishes for tick t.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Globals {
     pub tick: u64,
     /// UGV gamma (scaled) and B = ln beta, and phi_g.
@@ -61,8 +158,38 @@ pub struct Globals {
 }
 
 /// The goal of every UGV (guard point, or its own initial position for a spare).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Goals {
     pub generation: u32,
     pub points: Vec<V2>,
+}
+
+/// What one agent answers to frame(t): a UGV's velocity [m/s] or a UAV's acceleration
+/// [m/s^2].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Control {
+    pub tick: u64,
+    pub agent: AgentId,
+    pub value: V2,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_numbering_ugvs_first() {
+        let f = Fleet { n_ugv: 3, n_uav: 2 };
+        let all: Vec<AgentId> = f.iter().collect();
+        assert_eq!(all.len(), 5);
+        for (n, a) in all.iter().enumerate() {
+            assert_eq!(f.number(*a), n);
+            assert_eq!(f.agent(n), Some(*a));
+            assert!(f.contains(*a));
+        }
+        assert_eq!(f.agent(3), Some(AgentId::uav(0)));
+        assert_eq!(f.agent(5), None);
+        assert!(!f.contains(AgentId::uav(2)));
+        assert_eq!(AgentId::uav(1).to_string(), "uav 1");
+    }
 }

@@ -22,6 +22,7 @@ pub mod frame;
 pub mod geometry;
 pub mod grid;
 pub mod init;
+pub mod metrics;
 pub mod model;
 pub mod navigation;
 pub mod partition;

@@ -1,7 +1,40 @@
 //! Target sensing (DESIGN 2.6): each UGV's four axis-aligned rays of length
 //! `detection_range` from its actual position, and each UAV's square footprint.
 
+use crate::frame::{AgentId, Vehicle};
 use crate::geometry::{Segment, V2};
+
+/// The detection rule (DESIGN 2.6), the one the world applies each tick and a recorded
+/// run is checked against: on tick t the target moves from `p0` to `p1`;
+///
+/// - UGV i sees it when the motion segment `[p0, p1]` crosses one of i's four rays of
+///   length `range` from its position at t (alive UGVs only; `p1 = None`, the motion
+///   not known, skips the UGVs);
+/// - UAV j sees it when the UAVs are active and `p0` is inside j's square footprint of
+///   side `footprint`;
+/// - a UGV wins over a UAV of the same tick; the lowest index wins.
+pub fn detect(
+    ugvs: &[Vehicle],
+    uavs: &[Vehicle],
+    p0: V2,
+    p1: Option<V2>,
+    uavs_active: bool,
+    range: f64,
+    footprint: f64,
+) -> Option<AgentId> {
+    if let Some(p1) = p1 {
+        let seg = Segment::new(p0, p1);
+        if let Some(i) = ugvs.iter().position(|v| v.alive && rays_hit(v.pos, range, &seg)) {
+            return Some(AgentId::ugv(i));
+        }
+    }
+    if uavs_active {
+        if let Some(j) = uavs.iter().position(|v| v.alive && footprint_contains(v.pos, footprint, p0)) {
+            return Some(AgentId::uav(j));
+        }
+    }
+    None
+}
 
 /// The four rays (+x, -x, +y, -y) of a UGV at `p`, metres.
 pub fn rays(p: V2, range: f64) -> [Segment; 4] {

@@ -13,7 +13,7 @@ use crate::geometry::V2;
 use crate::partition::Partition;
 
 /// Mission phase. `Sweep(k)` holds the 1-based column being swept.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Phase {
     Assign,
     Converge,

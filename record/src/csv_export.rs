@@ -1,10 +1,10 @@
 //! `agents.csv` and `mission.csv` rebuilt from run.bin through the very writer the run
-//! used ([`cordon_world::output::CsvLog`]), fed with the core `Frame` / `Globals` /
+//! used ([`crate::output::CsvLog`]), fed with the core `Frame` / `Globals` /
 //! `Goals` reconstructed bit for bit: with `every` equal to the run's `log_every`
 //! (the default) the files are byte-for-byte those the run wrote.
 
+use crate::output::CsvLog;
 use crate::runbin::{read_run, Run, RUN_BIN};
-use cordon_world::output::CsvLog;
 use std::path::{Path, PathBuf};
 
 /// What an export wrote, and whether run.bin was cut short (then the files hold every
@@ -34,7 +34,7 @@ pub fn export_csv_run(run: &Run, every: u64, out_dir: &Path) -> Result<Vec<PathB
     std::fs::create_dir_all(out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
     let mut log = CsvLog::create(out_dir, every)?;
     for k in &run.ticks {
-        log.rows(&k.frame(), &k.globals(), run.goals_of(k), k.min_sep_m)?;
+        log.rows(&k.frame, &k.globals, run.goals_of(k), k.min_sep_m)?;
     }
     log.finish()?;
     Ok(vec![out_dir.join("mission.csv"), out_dir.join("agents.csv")])

@@ -2,8 +2,9 @@
 //!
 //! What a run leaves behind beyond the CSVs (DESIGN 5):
 //!
+//! - [`output`]: `resolved.toml`, `summary.json` and the CSV log, written as the run goes;
 //! - [`runbin`]: `run.bin`, every tick's full state, written as the run goes by
-//!   [`RunBinWriter`] (a [`cordon_world::output::Recorder`]) and read back by [`read_run`],
+//!   [`RunBinWriter`] (a [`output::Recorder`]) and read back by [`read_run`],
 //!   also from a run killed mid-way;
 //! - [`export_csv`]: `mission.csv` and `agents.csv` rebuilt from run.bin, byte-for-byte
 //!   those of the run at its `log_every`;
@@ -21,6 +22,7 @@ pub mod csv_export;
 pub mod detection;
 pub mod figures;
 pub mod mcap_export;
+pub mod output;
 pub mod runbin;
 
 pub use csv_export::{export_csv, export_csv_run, Exported};

@@ -116,7 +116,7 @@ fn square(c: V2, w: f64, z: f64) -> [Point3; 8] {
 
 /// Entities that change rarely: the columns and the guard points (goals).
 fn static_entities(run: &Run, k: &Tick, model: &Model) -> Vec<SceneEntity> {
-    let mut cols = entity("columns", k.t);
+    let mut cols = entity("columns", k.frame.t);
     let mut pts = Vec::new();
     for (j, c) in model.partition.columns.iter().enumerate() {
         let ctr = V2::new(0.5 * (c.x_min + c.x_max), 0.5 * (c.y_min + c.y_max));
@@ -140,7 +140,7 @@ fn static_entities(run: &Run, k: &Tick, model: &Model) -> Vec<SceneEntity> {
         });
     }
     cols.lines.push(line_list(pts, color(0.3, 0.3, 0.3, 1.0), 1.5));
-    let mut guards = entity("guard_points", k.t);
+    let mut guards = entity("guard_points", k.frame.t);
     for g in &model.partition.guard_points {
         guards.spheres.push(SpherePrimitive {
             pose: pose(*g, 0.0),
@@ -148,10 +148,10 @@ fn static_entities(run: &Run, k: &Tick, model: &Model) -> Vec<SceneEntity> {
             color: color(0.1, 0.6, 0.1, 1.0),
         });
     }
-    let mut goals = entity("goals", k.t);
+    let mut goals = entity("goals", k.frame.t);
     let g = run.goals_of(k);
     let mut lines = Vec::new();
-    for (v, p) in k.ugvs.iter().zip(&g.points) {
+    for (v, p) in k.frame.ugvs.iter().zip(&g.points) {
         lines.push(pt(v.pos, 0.2));
         lines.push(pt(*p, 0.2));
     }
@@ -162,9 +162,9 @@ fn static_entities(run: &Run, k: &Tick, model: &Model) -> Vec<SceneEntity> {
 /// The entities of one tick: vehicles, rays, footprints, the target.
 fn tick_entities(k: &Tick, model: &Model) -> Vec<SceneEntity> {
     let s = &model.scenario;
-    let mut ugvs = entity("ugvs", k.t);
+    let mut ugvs = entity("ugvs", k.frame.t);
     let mut ray_pts = Vec::new();
-    for v in &k.ugvs {
+    for v in &k.frame.ugvs {
         let c = if v.alive { color(0.12, 0.35, 0.8, 1.0) } else { color(0.5, 0.5, 0.5, 1.0) };
         ugvs.cubes.push(CubePrimitive {
             pose: pose(v.pos, 5.0),
@@ -178,26 +178,26 @@ fn tick_entities(k: &Tick, model: &Model) -> Vec<SceneEntity> {
             }
         }
     }
-    let mut ray_e = entity("rays", k.t);
+    let mut ray_e = entity("rays", k.frame.t);
     ray_e.lines.push(line_list(ray_pts, color(1.0, 0.55, 0.0, 0.8), 1.0));
-    let mut uavs = entity("uavs", k.t);
+    let mut uavs = entity("uavs", k.frame.t);
     let mut fp = Vec::new();
-    for v in &k.uavs {
+    for v in &k.frame.uavs {
         let c = if v.alive { color(0.85, 0.1, 0.1, 1.0) } else { color(0.5, 0.5, 0.5, 1.0) };
         uavs.spheres.push(SpherePrimitive {
             pose: pose(v.pos, UAV_Z),
             size: Some(Vector3 { x: 25.0, y: 25.0, z: 25.0 }),
             color: c,
         });
-        if k.phase.uavs_active() && v.alive {
+        if k.globals.phase.uavs_active() && v.alive {
             fp.extend(square(v.pos, s.uav.footprint_width, 0.5));
         }
     }
-    let mut foot = entity("footprints", k.t);
+    let mut foot = entity("footprints", k.frame.t);
     if !fp.is_empty() {
         foot.lines.push(line_list(fp, color(0.85, 0.1, 0.1, 0.7), 1.5));
     }
-    let mut target = entity("target", k.t);
+    let mut target = entity("target", k.frame.t);
     target.spheres.push(SpherePrimitive {
         pose: pose(k.target, 2.0),
         size: Some(Vector3 { x: 20.0, y: 20.0, z: 20.0 }),
@@ -215,21 +215,21 @@ fn finite(x: f64) -> serde_json::Value {
 }
 
 fn mission_json(k: &Tick) -> Vec<u8> {
-    let (code, column) = k.phase.code();
+    let (code, column) = k.globals.phase.code();
     let v = serde_json::json!({
-        "tick": k.tick,
-        "t": k.t,
-        "phase": k.phase.name(),
+        "tick": k.frame.tick,
+        "t": k.frame.t,
+        "phase": k.globals.phase.name(),
         "phase_code": code,
         "column": column,
-        "phi_g": finite(k.phi_g),
-        "log10_phi_g": finite(k.phi_g.log10()),
-        "gamma": finite(k.gamma),
-        "log_beta": finite(k.log_beta),
-        "gamma_a": finite(k.gamma_a),
-        "log_beta_a": finite(k.log_beta_a),
+        "phi_g": finite(k.globals.phi_g),
+        "log10_phi_g": finite(k.globals.phi_g.log10()),
+        "gamma": finite(k.globals.gamma),
+        "log_beta": finite(k.globals.log_beta),
+        "gamma_a": finite(k.globals.gamma_a),
+        "log_beta_a": finite(k.globals.log_beta_a),
         "min_ugv_sep_m": finite(k.min_sep_m),
-        "goal_generation": k.goal_generation,
+        "goal_generation": k.globals.goal_generation,
     });
     v.to_string().into_bytes()
 }
@@ -289,25 +289,28 @@ pub fn export_mcap_run(run: &Run, model: &Model, out_file: &Path) -> Result<(), 
     let mut last_goals = usize::MAX;
     let mut last_phase = None;
     for (i, k) in run.ticks.iter().enumerate() {
-        let meta = PartialMetadata::with_log_time(ns(k.t));
+        let meta = PartialMetadata::with_log_time(ns(k.frame.t));
         mission.log_with_meta(&mission_json(k), meta);
-        let changed = last_phase != Some(k.phase);
+        let changed = last_phase != Some(k.globals.phase);
         if changed {
-            log_event(k.t, phase_message(k.phase));
-            last_phase = Some(k.phase);
+            log_event(k.frame.t, phase_message(k.globals.phase));
+            last_phase = Some(k.globals.phase);
         }
-        if let Some(d) = det.as_ref().filter(|d| d.tick == k.tick) {
-            let by = match d.by {
+        if let Some(d) = det.as_ref().filter(|d| d.tick == k.frame.tick) {
+            let by = match d.agent.kind {
                 Kind::Ugv => "UGV",
                 Kind::Uav => "UAV",
             };
             let col = d.column.map(|c| format!(", column {}", c + 1)).unwrap_or_default();
             log_event(
-                k.t,
-                format!("target detected by {by} {} at ({:.1}, {:.1}) m{col}", d.agent, d.position.x, d.position.y),
+                k.frame.t,
+                format!(
+                    "target detected by {by} {} at ({:.1}, {:.1}) m{col}",
+                    d.agent.index, d.position.x, d.position.y
+                ),
             );
         }
-        if k.tick.is_multiple_of(every) || changed || k.goals != last_goals || i + 1 == run.ticks.len() {
+        if k.frame.tick.is_multiple_of(every) || changed || k.goals != last_goals || i + 1 == run.ticks.len() {
             let mut entities = tick_entities(k, model);
             if k.goals != last_goals {
                 entities.extend(static_entities(run, k, model));

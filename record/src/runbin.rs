@@ -5,11 +5,11 @@
 //! record  = length n (u32 LE) | n bytes encoded by codec.rs
 //! header  = scenario TOML (model.scenario.to_toml()), name, seed, dt [s], log_every,
 //!           n_ugv, n_uav, n_guard, writer ("cordon-record <version>")
-//! tick    = tick, t [s], frame phase and globals phase (Phase::code pairs), phi_g, gamma,
-//!           log_beta, gamma_a, log_beta_a (scaled), goal_generation, min_sep_m [m],
-//!           target [m], every UGV and UAV (pos [m], vel [m/s], alive),
-//!           goals [m] (only on the first tick and whenever they change)
-//! end     = ticks written, the world's detection (by, agent, tick, t [s], position [m], column)
+//! tick    = the core's Frame (tick, t [s], phase, every UGV and UAV: pos [m], vel [m/s], alive)
+//!           and Globals (phi_g, gamma, log_beta, gamma_a, log_beta_a, scaled; phase,
+//!           goal_generation), min_sep_m [m], target [m], the Goals [m] (only on the first
+//!           tick and whenever they change)
+//! end     = ticks written, the world's Detection (agent, tick, t [s], position [m], column)
 //! ```
 //!
 //! Each record is length-prefixed, so a run killed mid-way leaves a readable prefix:
@@ -22,12 +22,11 @@
 //! few dozen ticks; the reader still returns the whole ticks before them.
 
 use crate::codec;
-use cordon_core::frame::{Frame, Globals, Goals, Kind, Vehicle};
+use crate::output::{Recorder, TickView};
+use cordon_core::frame::{Frame, Globals, Goals};
+use cordon_core::metrics::Detection;
 use cordon_core::model::Model;
-use cordon_core::switching::Phase;
 use cordon_core::V2;
-use cordon_world::output::{Recorder, TickView};
-use cordon_world::Detection;
 use serde::{Deserialize, Serialize};
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -37,8 +36,9 @@ use std::path::{Path, PathBuf};
 pub const RUN_BIN: &str = "run.bin";
 /// The first 8 bytes of every run.bin.
 pub const MAGIC: [u8; 8] = *b"CORDONRB";
-/// Version of the layout above; a reader refuses any other.
-pub const FORMAT_VERSION: u32 = 1;
+/// Version of the layout above; a reader refuses any other. 2: the records are the
+/// core's own types (version 1 had a mirror of them).
+pub const FORMAT_VERSION: u32 = 2;
 /// A record longer than this is corruption, not data (bytes).
 const MAX_RECORD: usize = 256 << 20;
 
@@ -55,71 +55,18 @@ struct WireHeader {
     writer: String,
 }
 
-#[derive(Serialize, Deserialize)]
-struct WireVehicle {
-    pos: [f64; 2],
-    vel: [f64; 2],
-    alive: bool,
-}
-
-#[derive(Serialize, Deserialize)]
-struct WireGoals {
-    generation: u32,
-    points: Vec<[f64; 2]>,
-}
-
-#[derive(Serialize, Deserialize)]
-struct WireTick {
-    tick: u64,
-    t: f64,
-    frame_phase: (u32, u32),
-    phase: (u32, u32),
-    phi_g: f64,
-    gamma: f64,
-    log_beta: f64,
-    gamma_a: f64,
-    log_beta_a: f64,
-    goal_generation: u32,
-    min_sep_m: f64,
-    target: [f64; 2],
-    ugvs: Vec<WireVehicle>,
-    uavs: Vec<WireVehicle>,
-    goals: Option<WireGoals>,
-}
-
-#[derive(Serialize, Deserialize)]
-struct WireDetection {
-    /// 0 UGV, 1 UAV.
-    by: u8,
-    agent: u32,
-    tick: u64,
-    time_s: f64,
-    position: [f64; 2],
-    column: Option<u32>,
-}
-
-#[derive(Serialize, Deserialize)]
-struct WireEnd {
-    ticks: u64,
-    detection: Option<WireDetection>,
-}
-
+/// One record after the header: the core's types as they are.
 #[derive(Serialize, Deserialize)]
 enum Record {
-    Tick(WireTick),
-    End(WireEnd),
-}
-
-fn v2(p: V2) -> [f64; 2] {
-    [p.x, p.y]
-}
-
-fn p2(a: [f64; 2]) -> V2 {
-    V2::new(a[0], a[1])
-}
-
-fn wire_vehicles(vs: &[Vehicle]) -> Vec<WireVehicle> {
-    vs.iter().map(|v| WireVehicle { pos: v2(v.pos), vel: v2(v.vel), alive: v.alive }).collect()
+    /// frame(t), globals(t), what the world measured, and the goals when they changed.
+    Tick {
+        frame: Frame,
+        globals: Globals,
+        min_sep_m: f64,
+        target: V2,
+        goals: Option<Goals>,
+    },
+    End(End),
 }
 
 /// The header of a run.bin.
@@ -144,53 +91,18 @@ pub struct Header {
 /// One tick as recorded: frame(t), globals(t), what the world measured.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tick {
-    pub tick: u64,
-    /// s.
-    pub t: f64,
-    /// `Frame::phase`: the phase decided on the previous tick.
-    pub frame_phase: Phase,
-    /// `Globals::phase`: the phase of this tick.
-    pub phase: Phase,
-    /// Scaled-frame values (DESIGN 2.2, 2.3).
-    pub phi_g: f64,
-    pub gamma: f64,
-    pub log_beta: f64,
-    pub gamma_a: f64,
-    pub log_beta_a: f64,
-    pub goal_generation: u32,
+    pub frame: Frame,
+    pub globals: Globals,
     /// Minimum pairwise UGV distance, m.
     pub min_sep_m: f64,
     /// Target position at t, m.
     pub target: V2,
-    pub ugvs: Vec<Vehicle>,
-    pub uavs: Vec<Vehicle>,
     /// Index into [`Run::goals`] of the goals in force.
     pub goals: usize,
 }
 
-impl Tick {
-    /// The core frame(t) this tick was recorded from.
-    pub fn frame(&self) -> Frame {
-        Frame { tick: self.tick, t: self.t, phase: self.frame_phase, ugvs: self.ugvs.clone(), uavs: self.uavs.clone() }
-    }
-
-    /// The core globals(t) this tick was recorded from.
-    pub fn globals(&self) -> Globals {
-        Globals {
-            tick: self.tick,
-            gamma: self.gamma,
-            log_beta: self.log_beta,
-            phi_g: self.phi_g,
-            gamma_a: self.gamma_a,
-            log_beta_a: self.log_beta_a,
-            phase: self.phase,
-            goal_generation: self.goal_generation,
-        }
-    }
-}
-
 /// The end record: written by [`RunBinWriter::finish`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct End {
     /// Tick records written.
     pub ticks: u64,
@@ -304,18 +216,7 @@ impl RunBinWriter {
         if self.finished {
             return Err(format!("{}: already finished", self.path.display()));
         }
-        let detection = detection.map(|d| WireDetection {
-            by: match d.by {
-                Kind::Ugv => 0,
-                Kind::Uav => 1,
-            },
-            agent: d.agent as u32,
-            tick: d.tick,
-            time_s: d.time_s,
-            position: v2(d.position),
-            column: d.column.map(|c| c as u32),
-        });
-        self.write_record(&Record::End(WireEnd { ticks: self.ticks, detection }))?;
+        self.write_record(&Record::End(End { ticks: self.ticks, detection: detection.cloned() }))?;
         self.finished = true;
         self.out.flush().map_err(|e| self.io(e))
     }
@@ -340,28 +241,12 @@ impl Recorder for RunBinWriter {
         }
         let goals = if self.last_goals.as_ref() != Some(v.goals) {
             self.last_goals = Some(v.goals.clone());
-            Some(WireGoals { generation: v.goals.generation, points: v.goals.points.iter().map(|p| v2(*p)).collect() })
+            Some(v.goals.clone())
         } else {
             None
         };
-        let g = v.globals;
-        let rec = Record::Tick(WireTick {
-            tick: f.tick,
-            t: f.t,
-            frame_phase: f.phase.code(),
-            phase: g.phase.code(),
-            phi_g: g.phi_g,
-            gamma: g.gamma,
-            log_beta: g.log_beta,
-            gamma_a: g.gamma_a,
-            log_beta_a: g.log_beta_a,
-            goal_generation: g.goal_generation,
-            min_sep_m: v.min_sep_m,
-            target: v2(v.target),
-            ugvs: wire_vehicles(&f.ugvs),
-            uavs: wire_vehicles(&f.uavs),
-            goals,
-        });
+        let rec =
+            Record::Tick { frame: f.clone(), globals: *v.globals, min_sep_m: v.min_sep_m, target: v.target, goals };
         self.write_record(&rec)?;
         self.ticks += 1;
         Ok(())
@@ -425,7 +310,7 @@ pub fn parse_run(bytes: &[u8], name: &str) -> Result<Run, String> {
     };
     let mut run = Run { header, ticks: Vec::new(), goals: Vec::new(), end: None, truncated: None };
     let after = |run: &Run| match run.ticks.last() {
-        Some(t) => format!("after tick {}", t.tick),
+        Some(t) => format!("after tick {}", t.frame.tick),
         None => "before the first tick".to_string(),
     };
     loop {
@@ -457,71 +342,29 @@ pub fn parse_run(bytes: &[u8], name: &str) -> Result<Run, String> {
     }
 }
 
-fn vehicles(ws: Vec<WireVehicle>) -> Vec<Vehicle> {
-    ws.into_iter().map(|w| Vehicle { pos: p2(w.pos), vel: p2(w.vel), alive: w.alive }).collect()
-}
-
-fn phase((p, c): (u32, u32)) -> Result<Phase, String> {
-    Phase::from_code(p, c).ok_or_else(|| format!("phase code ({p}, {c}) is unknown"))
-}
-
 /// Check one decoded record against the header and add it to the run.
 fn accept(run: &mut Run, r: Record) -> Result<(), String> {
     match r {
-        Record::Tick(w) => {
+        Record::Tick { frame, globals, min_sep_m, target, goals } => {
             let h = &run.header;
-            if w.ugvs.len() != h.n_ugv as usize || w.uavs.len() != h.n_uav as usize {
+            if frame.ugvs.len() != h.n_ugv as usize || frame.uavs.len() != h.n_uav as usize {
                 return Err(format!(
                     "{} UGVs and {} UAVs, the header says {} and {}",
-                    w.ugvs.len(),
-                    w.uavs.len(),
+                    frame.ugvs.len(),
+                    frame.uavs.len(),
                     h.n_ugv,
                     h.n_uav
                 ));
             }
-            let (frame_phase, phase) = (phase(w.frame_phase)?, phase(w.phase)?);
-            if let Some(g) = w.goals {
-                run.goals.push(Goals { generation: g.generation, points: g.points.into_iter().map(p2).collect() });
+            if let Some(g) = goals {
+                run.goals.push(g);
             }
             if run.goals.is_empty() {
                 return Err("the first tick carries no goals".into());
             }
-            run.ticks.push(Tick {
-                tick: w.tick,
-                t: w.t,
-                frame_phase,
-                phase,
-                phi_g: w.phi_g,
-                gamma: w.gamma,
-                log_beta: w.log_beta,
-                gamma_a: w.gamma_a,
-                log_beta_a: w.log_beta_a,
-                goal_generation: w.goal_generation,
-                min_sep_m: w.min_sep_m,
-                target: p2(w.target),
-                ugvs: vehicles(w.ugvs),
-                uavs: vehicles(w.uavs),
-                goals: run.goals.len() - 1,
-            });
+            run.ticks.push(Tick { frame, globals, min_sep_m, target, goals: run.goals.len() - 1 });
         }
-        Record::End(e) => {
-            let detection = match e.detection {
-                None => None,
-                Some(d) => Some(Detection {
-                    by: match d.by {
-                        0 => Kind::Ugv,
-                        1 => Kind::Uav,
-                        k => return Err(format!("detection kind {k} is unknown")),
-                    },
-                    agent: d.agent as usize,
-                    time_s: d.time_s,
-                    tick: d.tick,
-                    position: p2(d.position),
-                    column: d.column.map(|c| c as usize),
-                }),
-            };
-            run.end = Some(End { ticks: e.ticks, detection });
-        }
+        Record::End(e) => run.end = Some(e),
     }
     Ok(())
 }

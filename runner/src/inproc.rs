@@ -12,7 +12,7 @@ use cordon_coordinator::Coordinator;
 use cordon_core::frame::Kind;
 use cordon_core::init::initial_state;
 use cordon_core::model::Model;
-use cordon_world::output::{Recorder, TickView};
+use cordon_record::output::{Recorder, TickView};
 use cordon_world::{Controls, World};
 
 /// Fly one whole mission in this process; every tick goes to each recorder.

@@ -71,7 +71,7 @@ pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, String> {
     std::fs::create_dir_all(&opts.out).map_err(|e| format!("{}: {e}", opts.out.display()))?;
     // Every process reads the very same resolved scenario.
     let scenario = opts.out.join("resolved.toml");
-    cordon_world::output::write_resolved(&opts.out, model)?;
+    cordon_record::output::write_resolved(&opts.out, model)?;
     let run = RunId::new(&opts.run_id).map_err(|e| e.to_string())?;
     let common = |c: &mut Command| {
         c.arg("--run-id")

@@ -63,7 +63,7 @@ pub fn one(model: &Model, seed: u64) -> Result<Row, String> {
     Ok(Row {
         seed,
         detected: d.is_some(),
-        by: d.map_or(String::new(), |d| d.by.name().to_string()),
+        by: d.map_or(String::new(), |d| d.agent.kind.name().to_string()),
         detection_time_s: d.map_or(f64::NAN, |d| d.time_s),
         go_time_s: x.go_time_s.unwrap_or(f64::NAN),
         go_lower_bound_s: x.go_time_lower_bound_s.unwrap_or(f64::NAN),

@@ -3,11 +3,8 @@
 //! The world's per-tick step (DESIGN 3): integrate `xdot = u` (UGVs) and `yddot = w`
 //! (UAVs, only from the go on), move the target, run the sensors, keep the metrics.
 //! The `cordon-world` process and the in-process runner both call [`World::step`].
-//! [`output`] writes the run directory's files (DESIGN 5).
 
-pub mod metrics;
-pub mod output;
 pub mod world;
 
-pub use metrics::{Detection, Fault, Metrics};
+pub use cordon_core::metrics::{Detection, Fault, Metrics};
 pub use world::{Controls, World};

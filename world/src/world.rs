@@ -1,12 +1,11 @@
 //! World state and its tick.
 
-use crate::metrics::{Detection, Fault, Metrics};
 use cordon_core::coverage::Coverage;
 use cordon_core::frame::{Frame, Globals, Goals, Kind, Vehicle};
-use cordon_core::geometry::Segment;
 use cordon_core::init::InitialState;
+use cordon_core::metrics::{Detection, Fault, Metrics};
 use cordon_core::model::Model;
-use cordon_core::sensing::{footprint_contains, rays_hit};
+use cordon_core::sensing::{detect, rays_hit};
 use cordon_core::switching::Phase;
 use cordon_core::target::Target;
 use cordon_core::V2;
@@ -202,19 +201,9 @@ impl World {
             .target
             .step(dt, &active_uavs, &m.target, |seg| ugvs.iter().any(|v| v.alive && rays_hit(v.pos, range, seg)));
         if self.metrics.detection.is_none() {
-            let seg = Segment::new(p0, p1);
-            let by_ugv = self.ugvs.iter().position(|v| v.alive && rays_hit(v.pos, range, &seg));
             let fw = m.scenario.uav.footprint_width;
-            let by_uav =
-                if active { self.uavs.iter().position(|v| v.alive && footprint_contains(v.pos, fw, p0)) } else { None };
-            let hit = match (by_ugv, by_uav) {
-                (Some(i), _) => Some((Kind::Ugv, i)),
-                (None, Some(i)) => Some((Kind::Uav, i)),
-                _ => None,
-            };
-            if let Some((by, agent)) = hit {
+            if let Some(agent) = detect(&self.ugvs, &self.uavs, p0, Some(p1), active, range, fw) {
                 self.metrics.detection = Some(Detection {
-                    by,
                     agent,
                     time_s: t,
                     tick: self.tick,

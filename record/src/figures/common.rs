@@ -274,7 +274,7 @@ pub fn note<'a, 'b: 'a>(chart: &mut MapChart<'a, 'b>, at: V2, text: &str, dx_px:
 
 /// Index of the first tick of `Sweep(1)` (the go), if the run got there.
 pub fn go_index(run: &Run) -> Option<usize> {
-    run.ticks.iter().position(|k| matches!(k.phase, Phase::Sweep(_) | Phase::Done))
+    run.ticks.iter().position(|k| matches!(k.globals.phase, Phase::Sweep(_) | Phase::Done))
 }
 
 /// The column switches: (index of the first tick after `Sweep(k)`, k), each the tick
@@ -282,8 +282,8 @@ pub fn go_index(run: &Run) -> Option<usize> {
 pub fn switches(run: &Run) -> Vec<(usize, u32)> {
     let mut out = Vec::new();
     for (i, w) in run.ticks.windows(2).enumerate() {
-        if let (Phase::Sweep(k), next) = (w[0].phase, w[1].phase) {
-            if next != w[0].phase {
+        if let (Phase::Sweep(k), next) = (w[0].globals.phase, w[1].globals.phase) {
+            if next != w[0].globals.phase {
                 out.push((i + 1, k));
             }
         }
@@ -293,7 +293,7 @@ pub fn switches(run: &Run) -> Vec<(usize, u32)> {
 
 /// Mean position of the live UAVs of a tick, m.
 pub fn uav_mean(k: &Tick) -> V2 {
-    cordon_core::switching::mean(k.uavs.iter().filter(|v| v.alive).map(|v| v.pos))
+    cordon_core::switching::mean(k.frame.uavs.iter().filter(|v| v.alive).map(|v| v.pos))
 }
 
 /// " (run.bin truncated)" when the run is cut short, for titles.

@@ -30,11 +30,11 @@ pub fn svg(run: &Run, model: &Model) -> Result<String, String> {
     let found = match &det {
         Some(d) => format!(
             "found by {} {} at t = {:.1} s{}",
-            match d.by {
+            match d.agent.kind {
                 Kind::Ugv => "UGV",
                 Kind::Uav => "UAV",
             },
-            d.agent,
+            d.agent.index,
             d.time_s,
             d.column.map(|c| format!(", column {}", c + 1)).unwrap_or_default()
         ),

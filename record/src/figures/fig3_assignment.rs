@@ -13,7 +13,7 @@ pub const FILE: &str = "fig3_assignment.svg";
 
 pub fn svg(run: &Run, model: &Model) -> Result<String, String> {
     let first = run.ticks.first().ok_or("run.bin holds no tick")?;
-    let start: Vec<V2> = first.ugvs.iter().map(|v| v.pos).collect();
+    let start: Vec<V2> = first.frame.ugvs.iter().map(|v| v.pos).collect();
     let goals = &run.goals_of(first).points;
     let guards = &model.partition.guard_points;
     let range = model.scenario.ugv.detection_range;

@@ -18,7 +18,7 @@ pub fn snapshot_index(run: &Run) -> usize {
 pub fn svg(run: &Run, model: &Model) -> Result<String, String> {
     let i = snapshot_index(run);
     let k = run.ticks.get(i).ok_or("run.bin holds no tick")?;
-    let pos: Vec<V2> = k.ugvs.iter().map(|v| v.pos).collect();
+    let pos: Vec<V2> = k.frame.ugvs.iter().map(|v| v.pos).collect();
     let guards = &model.partition.guard_points;
     let range = model.scenario.ugv.detection_range;
     let mut b = Bounds::empty();
@@ -31,8 +31,8 @@ pub fn svg(run: &Run, model: &Model) -> Result<String, String> {
     c::render(900, 930, |root| {
         let title = format!(
             "Fig. 6 - final UGV configuration {when}, t = {:.0} s, phi_g = {:.2e}{}",
-            k.t,
-            k.phi_g,
+            k.frame.t,
+            k.globals.phi_g,
             c::cut(run)
         );
         let area = c::titled(root, &title)?;

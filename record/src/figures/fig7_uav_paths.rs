@@ -17,19 +17,19 @@ pub fn svg(run: &Run, model: &Model) -> Result<String, String> {
     let last = run.ticks.last().ok_or("run.bin holds no tick")?;
     let go = c::go_index(run);
     let from = go.unwrap_or(run.ticks.len() - 1);
-    let n = last.uavs.len();
+    let n = last.frame.uavs.len();
     let paths: Vec<Vec<(f64, f64)>> =
-        (0..n).map(|u| run.ticks[from..].iter().map(|k| c::pt(k.uavs[u].pos)).collect()).collect();
+        (0..n).map(|u| run.ticks[from..].iter().map(|k| c::pt(k.frame.uavs[u].pos)).collect()).collect();
     let switches: Vec<(V2, u32, f64)> =
-        c::switches(run).into_iter().map(|(i, k)| (c::uav_mean(&run.ticks[i]), k, run.ticks[i].t)).collect();
+        c::switches(run).into_iter().map(|(i, k)| (c::uav_mean(&run.ticks[i]), k, run.ticks[i].frame.t)).collect();
     let mut b = Bounds::empty();
     b.add_rect(&model.partition.area);
     switches.iter().for_each(|s| b.add(s.0));
     let b = b.pad(model.scenario.uav.turn_margin.max(model.scenario.uav.footprint_width) + 250.0);
     let paths: Vec<Vec<Vec<(f64, f64)>>> = paths.iter().map(|p| c::clip(p, b)).collect();
     let sweep = match (go, switches.last()) {
-        (Some(g), Some(s)) => format!(", sweep {:.0} s to {:.0} s", run.ticks[g].t, s.2),
-        (Some(g), None) => format!(", go at {:.0} s", run.ticks[g].t),
+        (Some(g), Some(s)) => format!(", sweep {:.0} s to {:.0} s", run.ticks[g].frame.t, s.2),
+        (Some(g), None) => format!(", go at {:.0} s", run.ticks[g].frame.t),
         _ => ", no go".to_string(),
     };
     c::render(900, 1000, |root| {
@@ -38,7 +38,7 @@ pub fn svg(run: &Run, model: &Model) -> Result<String, String> {
         let mut chart = c::map_chart(&area, b)?;
         c::draw_columns(&mut chart, &model.partition.columns, true)?;
         let inside = |p: &V2| p.x >= b.x0 && p.x <= b.x1 && p.y >= b.y0 && p.y <= b.y1;
-        let ugvs: Vec<V2> = run.ticks[from].ugvs.iter().map(|v| v.pos).filter(inside).collect();
+        let ugvs: Vec<V2> = run.ticks[from].frame.ugvs.iter().map(|v| v.pos).filter(inside).collect();
         c::draw_guards(&mut chart, &model.partition.guard_points, style::GUARD, "guard points")?;
         c::draw_dots(&mut chart, &ugvs, 2, style::UGV, "UGVs")?;
         for (u, p) in paths.iter().enumerate() {

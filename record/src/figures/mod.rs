@@ -60,7 +60,7 @@ pub fn plot_run_to(run: &Run, model: &Model, out_dir: &Path) -> Result<Vec<PathB
     for (file, draw) in FIGURES {
         let svg = draw(run, model).map_err(|e| format!("{file}: {e}"))?;
         let p = out_dir.join(file);
-        cordon_world::output::write_atomic(&p, svg.as_bytes())?;
+        crate::output::write_atomic(&p, svg.as_bytes())?;
         out.push(p);
     }
     Ok(out)

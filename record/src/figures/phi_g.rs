@@ -15,15 +15,16 @@ const FLOOR_DECADES: i32 = 12;
 pub fn svg(run: &Run, model: &Model) -> Result<String, String> {
     let last = run.ticks.last().ok_or("run.bin holds no tick")?;
     let thr = model.switching.go_threshold;
-    let t_end = last.t.max(model.dt());
-    let finite: Vec<(f64, f64)> = run.ticks.iter().filter(|k| k.phi_g.is_finite()).map(|k| (k.t, k.phi_g)).collect();
+    let t_end = last.frame.t.max(model.dt());
+    let finite: Vec<(f64, f64)> =
+        run.ticks.iter().filter(|k| k.globals.phi_g.is_finite()).map(|k| (k.frame.t, k.globals.phi_g)).collect();
     let hi = finite.iter().map(|p| p.1).fold(thr, f64::max) * 3.0;
     // At most FLOOR_DECADES decades below the threshold; smaller values sit on the floor.
     let floor = thr * 10f64.powi(-FLOOR_DECADES);
     let lo = finite.iter().map(|p| p.1).filter(|v| *v > 0.0).fold(thr, f64::min).max(floor) / 3.0;
     let pts: Vec<(f64, f64)> = finite.iter().map(|&(t, v)| (t, v.max(lo))).collect();
     let floored = finite.iter().any(|p| p.1 < lo);
-    let go = c::go_index(run).map(|i| run.ticks[i].t);
+    let go = c::go_index(run).map(|i| run.ticks[i].frame.t);
     c::render(900, 520, |root| {
         let title = format!("phi_g of the UGV group (scaled frame), go threshold {thr:.0e}{}", c::cut(run));
         let area = c::titled(root, &title)?;

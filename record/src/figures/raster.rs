@@ -12,8 +12,8 @@ use cordon_core::switching::Phase;
 pub fn sweep_coverage(run: &Run, model: &Model) -> Coverage {
     let fw = model.scenario.uav.footprint_width;
     let mut cov = Coverage::new(&model.partition.columns);
-    for k in run.ticks.iter().filter(|k| matches!(k.phase, Phase::Sweep(_))) {
-        for v in &k.uavs {
+    for k in run.ticks.iter().filter(|k| matches!(k.globals.phase, Phase::Sweep(_))) {
+        for v in &k.frame.uavs {
             cov.mark(v.pos, fw);
         }
     }

@@ -163,7 +163,7 @@ fn a_run_stopped_before_the_go_plots_without_go_marks() {
     for f in &files {
         roxmltree::Document::parse(&std::fs::read_to_string(f).unwrap()).unwrap();
     }
-    let go = cordon_record::read_run(&s.dir.join(RUN_BIN)).unwrap().ticks.iter().any(|k| k.phase.uavs_active());
+    let go = cordon_record::read_run(&s.dir.join(RUN_BIN)).unwrap().ticks.iter().any(|k| k.globals.phase.uavs_active());
     if !go {
         assert!(!read("phi_g.svg").contains("class=\"go\""));
         assert!(!read("fig7_uav_paths.svg").contains("class=\"switch\""));

@@ -1,10 +1,10 @@
 //! Real runs of `scenarios/paper.toml`, made once per test binary: the CSVs written by
 //! the run's own `CsvLog`, run.bin by `RunBinWriter`, side by side.
 
+use cordon_core::metrics::Detection;
 use cordon_core::model::Model;
+use cordon_record::output::{CsvLog, Recorder};
 use cordon_record::RunBinWriter;
-use cordon_world::output::{CsvLog, Recorder};
-use cordon_world::Detection;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 

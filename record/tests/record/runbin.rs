@@ -3,7 +3,7 @@
 use super::fixture::{full, stopped, tmp};
 use cordon_core::switching::Phase;
 use cordon_record::detection::{detection, recompute};
-use cordon_record::{parse_run, read_run, RUN_BIN};
+use cordon_record::{parse_run, read_run, FORMAT_VERSION, RUN_BIN};
 
 #[test]
 fn a_full_run_reads_back_whole() {
@@ -16,9 +16,9 @@ fn a_full_run_reads_back_whole() {
     assert_eq!(run.header.n_uav, 3);
     assert_eq!(run.header.n_guard, 38);
     assert_eq!(run.header.version, cordon_record::FORMAT_VERSION);
-    assert_eq!(run.ticks.last().unwrap().phase, Phase::Done);
+    assert_eq!(run.ticks.last().unwrap().globals.phase, Phase::Done);
     for (i, k) in run.ticks.iter().enumerate() {
-        assert_eq!(k.tick, i as u64);
+        assert_eq!(k.frame.tick, i as u64);
     }
     // goals written once (the paper run assigns once)
     assert_eq!(run.goals.len(), 1);
@@ -44,7 +44,7 @@ fn detection_from_the_end_record_and_from_the_track_agree_with_the_world() {
     let run = read_run(&s.dir.join(RUN_BIN)).unwrap();
     assert_eq!(run.truncated, None);
     let d = s.detection.clone().expect("stop_on_detection ends at a detection");
-    assert_eq!(run.ticks.last().unwrap().tick, d.tick);
+    assert_eq!(run.ticks.last().unwrap().frame.tick, d.tick);
     assert_eq!(detection(&run, &s.model), Some(d));
 }
 
@@ -67,7 +67,9 @@ fn a_truncated_file_reads_to_its_last_whole_tick() {
         assert!(run.ticks.len() < whole.ticks.len() || cut >= n - 60, "cut {cut}");
         assert_eq!(&whole.ticks[..run.ticks.len()], &run.ticks[..], "cut {cut}: prefix differs");
         match run.ticks.last() {
-            Some(last) => assert!(msg.starts_with(&format!("run.bin: truncated after tick {} (", last.tick)), "{msg}"),
+            Some(last) => {
+                assert!(msg.starts_with(&format!("run.bin: truncated after tick {} (", last.frame.tick)), "{msg}")
+            }
             None => assert!(msg.contains("truncated before the first tick"), "{msg}"),
         }
         assert!(msg.ends_with("trailing bytes ignored)"), "{msg}");
@@ -86,7 +88,7 @@ fn a_truncated_file_reads_to_its_last_whole_tick() {
     };
     let run = parse_run(&bytes[..n - end_len], "run.bin").unwrap();
     assert_eq!(run.ticks.len(), whole.ticks.len());
-    let last = whole.ticks.last().unwrap().tick;
+    let last = whole.ticks.last().unwrap().frame.tick;
     assert_eq!(
         run.truncated.as_deref(),
         Some(format!("run.bin: truncated after tick {last} (0 trailing bytes ignored)").as_str())
@@ -112,7 +114,7 @@ fn garbage_empty_and_wrong_version_are_clear_errors() {
     let e = parse_run(&v, "run.bin").unwrap_err();
     assert!(e.contains("format version 99"), "{e}");
     let mut v = b"CORDONRB".to_vec();
-    v.extend_from_slice(&1u32.to_le_bytes());
+    v.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
     assert!(parse_run(&v, "run.bin").unwrap_err().contains("header"));
     v.extend_from_slice(&5u32.to_le_bytes());
     v.extend_from_slice(&[0xFF; 5]);
@@ -122,7 +124,7 @@ fn garbage_empty_and_wrong_version_are_clear_errors() {
     let mut x = 0x2545F4914F6CDD1Du64;
     for len in [16usize, 64, 1000, 100_000] {
         let mut v = b"CORDONRB".to_vec();
-        v.extend_from_slice(&1u32.to_le_bytes());
+        v.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
         for _ in 0..len {
             x ^= x << 13;
             x ^= x >> 7;

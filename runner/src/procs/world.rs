@@ -16,7 +16,7 @@ use cordon_core::frame::{Globals, Kind};
 use cordon_core::init::initial_state;
 use cordon_core::model::Model;
 use cordon_core::V2;
-use cordon_world::output::{write_resolved, CsvLog, Latency, Recorder, Summary, TickView};
+use cordon_record::output::{write_resolved, CsvLog, Latency, Recorder, Summary, TickView};
 use cordon_world::{Controls, World};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -248,7 +248,8 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &WorldOpts) -> Result<Summary, S
     // Whatever happened, what was recorded so far is flushed and summarised.
     csv.finish()?;
     bin.finish(world.metrics.detection.as_ref())?;
-    let mut s = Summary::new(model, &world, "multiprocess", started.elapsed().as_secs_f64());
+    let mut s =
+        Summary::new(model, &world.metrics, &world.fence_gaps(), "multiprocess", started.elapsed().as_secs_f64());
     s.processes = Some(2 + spec.n_agents() as usize);
     s.tick_latency_us = Some(latency_stats(&mut lat));
     s.interrupted = interrupted;

@@ -1,17 +1,17 @@
 //! Mission metrics (DESIGN 2.6, 5): go time, assignment, separation and breaches,
 //! distance travelled, sweep times, coverage, detection.
 
-use cordon_core::frame::{Globals, Goals, Kind, Vehicle};
-use cordon_core::init::InitialState;
-use cordon_core::model::Model;
-use cordon_core::switching::Phase;
-use cordon_core::V2;
+use crate::frame::{AgentId, Globals, Goals, Vehicle};
+use crate::init::InitialState;
+use crate::model::Model;
+use crate::switching::Phase;
+use crate::V2;
 
-/// The first detection of the target.
-#[derive(Debug, Clone, PartialEq)]
+/// The first detection of the target (the rule: [`crate::sensing::detect`]).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Detection {
-    pub by: Kind,
-    pub agent: usize,
+    /// Who saw it.
+    pub agent: AgentId,
     pub time_s: f64,
     pub tick: u64,
     pub position: V2,
@@ -20,7 +20,7 @@ pub struct Detection {
 }
 
 /// A fault the world noticed and what was done about it (summary.json `faults`).
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Fault {
     /// "ugv 5", "uav 1", "coordinator".
     pub who: String,

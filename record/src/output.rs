@@ -3,6 +3,7 @@
 //! reader can recompute phi_g exactly.
 
 use cordon_core::frame::{Frame, Globals, Goals, Kind};
+use cordon_core::metrics::{Fault, Metrics};
 use cordon_core::model::Model;
 use serde::Serialize;
 use std::fs::File;
@@ -146,7 +147,7 @@ pub struct Summary {
     pub fence_complete: bool,
     /// Guard points without a live UGV at the end.
     pub fence_gaps: Vec<[f64; 2]>,
-    pub faults: Vec<crate::metrics::Fault>,
+    pub faults: Vec<Fault>,
     pub rejected_controls: u64,
     /// The run was stopped by SIGINT / SIGTERM before the mission ended.
     pub interrupted: bool,
@@ -157,9 +158,8 @@ pub struct Summary {
 }
 
 impl Summary {
-    pub fn new(model: &Model, world: &crate::World, mode: &str, wall_time_s: f64) -> Self {
-        let m = &world.metrics;
-        let gaps = world.fence_gaps();
+    /// The summary of a run from the world's metrics and the fence's gaps at the end.
+    pub fn new(model: &Model, m: &Metrics, gaps: &[cordon_core::V2], mode: &str, wall_time_s: f64) -> Self {
         let s = &model.scenario;
         let d = m.detection.as_ref();
         Summary {
@@ -186,8 +186,8 @@ impl Summary {
                     .and_then(|v| v.as_str().map(String::from))
                     .unwrap_or_default(),
                 detected: d.is_some(),
-                by: d.map(|d| d.by.name().to_string()),
-                agent: d.map(|d| d.agent),
+                by: d.map(|d| d.agent.kind.name().to_string()),
+                agent: d.map(|d| d.agent.index),
                 time_s: d.map(|d| d.time_s),
                 position: d.map(|d| [d.position.x, d.position.y]),
                 column: d.and_then(|d| d.column.map(|c| c + 1)),
