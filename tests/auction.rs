@@ -28,7 +28,7 @@ fn run(dir: &Path, extra: &[&str]) -> (String, u32) {
     args.extend(extra.iter().map(|s| s.to_string()));
     let child = Command::new(bin("cordon"))
         .args(&args)
-        .env("RUST_LOG", "cordon_runner=info")
+        .env("RUST_LOG", "cordon_bus=info")
         .current_dir(root())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())

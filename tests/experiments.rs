@@ -3,7 +3,8 @@
 mod common;
 
 use common::{bin, cordon, paper, root, tmpdir};
-use cordon_runner::{inproc, load};
+use cordon::inproc;
+use cordon_bus::args::load_model;
 use std::fs;
 use std::process::Command;
 
@@ -66,7 +67,7 @@ fn bottleneck_never_has_a_larger_maximum_than_hungarian() {
     for seed in 1..=10 {
         let bound = |kind: &str| {
             let set = vec![format!("run.seed={seed}"), format!("ugv.assignment=\"{kind}\""), "run.max_time=1.0".into()];
-            let m = load::load(&paper(), &set).expect("load");
+            let m = load_model(&paper(), &set).expect("load");
             let w = inproc::run(&m, &mut [], |_| true).expect("run");
             (w.metrics.go_time_lower_bound_s.unwrap_or(f64::NAN), w.metrics.assignment_total_m.unwrap_or(f64::NAN))
         };

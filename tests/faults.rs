@@ -59,7 +59,7 @@ fn wait_running(pid: u32, agents: usize) -> Vec<(u32, String)> {
     let start = Instant::now();
     loop {
         let c = children(pid);
-        if c.iter().filter(|(_, n)| n == "cordon-agent" || n == "cordon-zoo").count() >= agents
+        if c.iter().filter(|(_, n)| n == "cordon-agent").count() >= agents
             && c.iter().any(|(_, n)| n == "cordon-world")
             && c.iter().any(|(_, n)| n == "cordon-coordina")
         {
@@ -84,7 +84,7 @@ fn killed_agent_with_a_spare_still_completes_and_finds_the_target() {
     let _g = lock();
     let d = tmpdir("kill-spare");
     let out =
-        run(&d, &["--set", "ugv.count=40", "--set", "run.stop_on_detection=false", "--zoo", "ugv:5:crash-at:1200"]);
+        run(&d, &["--set", "ugv.count=40", "--set", "run.stop_on_detection=false", "--fault", "ugv:5:crash-at:1200"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let s = summary(&d);
     let f = &s["faults"][0];
@@ -104,7 +104,7 @@ fn killed_agent_without_a_spare_reports_the_gap() {
     let d = tmpdir("kill-gap");
     let out = run(
         &d,
-        &["--set", "run.stop_on_detection=false", "--set", "run.max_time=450.0", "--zoo", "ugv:5:crash-at:1200"],
+        &["--set", "run.stop_on_detection=false", "--set", "run.max_time=450.0", "--fault", "ugv:5:crash-at:1200"],
     );
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let s = summary(&d);
@@ -221,7 +221,16 @@ fn the_world_rejects_bad_controls_and_rogue_publishers() {
     let d = tmpdir("zoo-bad");
     let out = run(
         &d,
-        &["--set", "run.max_time=10.0", "--zoo", "uav:1:nan", "--zoo", "ugv:2:too-fast", "--zoo", "ugv:3:other-id:4"],
+        &[
+            "--set",
+            "run.max_time=10.0",
+            "--fault",
+            "uav:1:nan",
+            "--fault",
+            "ugv:2:too-fast",
+            "--fault",
+            "ugv:3:other-id:4",
+        ],
     );
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let s = summary(&d);
@@ -245,21 +254,21 @@ fn zoo_hang_ignore_term_and_never_start() {
     let _g = lock();
     // hang: lost as hung after the tick deadline; the run completes
     let d = tmpdir("zoo-hang");
-    let out = run(&d, &["--set", "run.max_time=10.0", "--tick-deadline-ms", "500", "--zoo", "uav:2:hang"]);
+    let out = run(&d, &["--set", "run.max_time=10.0", "--tick-deadline-ms", "500", "--fault", "uav:2:hang"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let s = summary(&d);
     assert_eq!(s["faults"][0]["who"], "uav 2");
     assert!(s["faults"][0]["what"].as_str().unwrap_or("").contains("hung"), "{}", s["faults"]);
     // ignore SIGTERM: the run completes and the launcher SIGKILLs it after the grace
     let d = tmpdir("zoo-term");
-    let child = spawn(&d, &["--set", "run.max_time=10.0", "--zoo", "ugv:1:ignore-term"]);
+    let child = spawn(&d, &["--set", "run.max_time=10.0", "--fault", "ugv:1:ignore-term"]);
     let pid = child.id();
     let out = child.wait_with_output().expect("wait");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(children(pid).is_empty());
     // never start: a clear error naming who did not come up
     let d = tmpdir("zoo-never");
-    let out = run(&d, &["--set", "run.max_time=10.0", "--ready-timeout-s", "3", "--zoo", "ugv:7:never"]);
+    let out = run(&d, &["--set", "run.max_time=10.0", "--ready-timeout-s", "3", "--fault", "ugv:7:never"]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("ugv 7"), "{err}");

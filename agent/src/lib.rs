@@ -5,10 +5,12 @@
 //! the same tick. The `cordon-agent` process and the in-process runner both call
 //! [`Agent::step`]; there is no second copy of the math.
 
+pub mod faults;
+pub mod node;
 pub mod perception;
 
 use cordon_core::flocking::{guidance, uav_accel, Formation};
-use cordon_core::frame::{Frame, Globals, Kind};
+use cordon_core::frame::{AgentId, Frame, Globals, Kind};
 use cordon_core::model::Model;
 use cordon_core::navigation::{neighbour_terms, ugv_velocity, NavMode, NavTerms};
 use cordon_core::switching::mean;
@@ -26,13 +28,10 @@ pub struct Agent {
 }
 
 impl Agent {
-    pub fn new(model: &Model, kind: Kind, id: usize) -> Self {
-        let bus_id = match kind {
-            Kind::Ugv => id,
-            Kind::Uav => model.n_ugv() + id,
-        } as u32;
-        let perception = Perception::new(&model.scenario.comm, model.scenario.run.seed, bus_id);
-        Agent { kind, id, model: model.clone(), perception }
+    pub fn new(model: &Model, agent: AgentId) -> Self {
+        let number = model.fleet().number(agent) as u32;
+        let perception = Perception::new(&model.scenario.comm, model.scenario.run.seed, number);
+        Agent { kind: agent.kind, id: agent.index, model: model.clone(), perception }
     }
 
     /// Whether this agent needs the coordinator's globals of the tick before it can act.

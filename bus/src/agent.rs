@@ -3,23 +3,26 @@
 use std::cell::Cell;
 use std::time::Instant;
 
+use cordon_core::frame::{AgentId, Control, Globals, Goals};
 use iceoryx2::node::Node;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::ipc;
 
 use crate::domain::create_node;
+use crate::dropped::{Dropped, Why};
 use crate::error::BusError;
-use crate::frame::{FrameReader, FrameView};
+use crate::frame::{FrameMsg, FrameReader};
 use crate::futex::TickPage;
-use crate::goals::{Goals, GoalsReader};
+use crate::goals::GoalsReader;
 use crate::lifecycle::Announcer;
 use crate::limits::EVENT_CONTROL;
 use crate::names::{Role, Topic};
+use crate::roster::RosterReader;
 use crate::services::{self, ControlPublisher, GlobalsSubscriber};
 use crate::spec::{BusSpec, WakeStrategy};
 use crate::wait::bounded;
-use crate::wire::{Control, Globals, STATE_READY};
+use crate::wire::{Control as WireControl, KIND_UAV, KIND_UGV, STATE_READY};
 
 /// One per port, created once and never moved in a hot path: its size does not matter.
 #[allow(clippy::large_enum_variant)]
@@ -65,24 +68,35 @@ impl Wake {
     }
 }
 
-/// The port of agent `id`: reads frames, globals and goals, publishes its control.
+/// The port of one agent: reads frames, globals and goals, publishes its control.
 #[derive(Debug)]
 pub struct AgentPort {
     spec: BusSpec,
+    agent: AgentId,
+    /// Its fleet number (the wire's agent id).
     id: u32,
     frames: FrameReader,
+    roster: RosterReader,
     globals: GlobalsSubscriber,
     goals: GoalsReader,
     control: ControlPublisher,
     wake: Wake,
     announcer: Announcer,
-    _node: Node<ipc::Service>,
+    dropped: Dropped,
+    node: Node<ipc::Service>,
 }
 
 impl AgentPort {
-    /// Creates the node and ports of agent `id` (`0..n_ugv+n_uav`).
-    pub fn new(spec: &BusSpec, id: u32) -> Result<Self, BusError> {
-        spec.limits.check_agent_id(id)?;
+    /// Creates the node and ports of `agent`.
+    pub fn new(spec: &BusSpec, agent: AgentId) -> Result<Self, BusError> {
+        let fleet = spec.shape.fleet;
+        if !fleet.contains(agent) {
+            return Err(BusError::InvalidSize {
+                what: "agent",
+                detail: format!("{agent} is not in the run ({} UGVs, {} UAVs)", fleet.n_ugv, fleet.n_uav),
+            });
+        }
+        let id = fleet.number(agent) as u32;
         let node = create_node(&spec.run, Role::Agent(id))?;
         let wake = match spec.strategy {
             WakeStrategy::Events => Wake::Events {
@@ -101,24 +115,33 @@ impl AgentPort {
             }
         };
         let control = services::control_publisher(&node, spec)?;
-        let mut announcer = Announcer::new(&node, spec, id, spec.limits.agent_kind(id))?;
-        announcer.set_control_publisher(control.id().value());
+        let kind = if id < spec.limits.n_ugv { KIND_UGV } else { KIND_UAV };
+        let mut announcer = Announcer::new(&node, spec, id, kind)?;
+        announcer.register([control.id().value(), 0]);
         Ok(AgentPort {
             frames: FrameReader::new(services::frame_subscriber(&node, spec)?),
+            roster: RosterReader::default(),
             globals: services::globals_subscriber(&node, spec)?,
             goals: GoalsReader::new(services::goals_subscriber(&node, spec)?),
             control,
             wake,
             announcer,
+            dropped: Dropped::default(),
+            agent,
             id,
             spec: spec.clone(),
-            _node: node,
+            node,
         })
     }
 
-    /// This agent's id.
-    pub fn id(&self) -> u32 {
-        self.id
+    /// This agent.
+    pub fn agent(&self) -> AgentId {
+        self.agent
+    }
+
+    /// What this port dropped so far.
+    pub fn dropped(&self) -> &Dropped {
+        &self.dropped
     }
 
     /// Announces the agent as ready. Call after setup, before the first `wait_frame`.
@@ -128,15 +151,20 @@ impl AgentPort {
 
     /// Waits for the newest frame with tick > `after_tick` (any frame if `None`),
     /// or the stop frame. [`BusError::Timeout`] after `deadline`.
-    pub fn wait_frame(&mut self, after_tick: Option<u64>, deadline: Instant) -> Result<FrameView, BusError> {
-        let (wake, frames, announcer, id) = (&self.wake, &mut self.frames, &self.announcer, self.id);
+    pub fn wait_frame(&mut self, after_tick: Option<u64>, deadline: Instant) -> Result<FrameMsg, BusError> {
+        let AgentPort { wake, frames, roster, announcer, dropped, spec, node, id, .. } = self;
+        let (id, wake) = (*id, &*wake);
         let on_core = Cell::new(false);
         let r = bounded(
             "frame",
             deadline,
-            self.spec.slice,
+            spec.slice,
             || wake.token(id, &on_core, TickPage::frame_seq),
-            || frames.take_newer(after_tick),
+            || {
+                let world = roster.poll(node, spec)?.map(|r| r.frame);
+                frames.drain(world, &spec.shape, dropped)?;
+                Ok(frames.take_newer(after_tick, &spec.shape, dropped))
+            },
             |seen, slice| {
                 match wake {
                     Wake::Futex { page, core: Some(c) } if on_core.get() => {
@@ -164,19 +192,33 @@ impl AgentPort {
     /// agent fell behind), [`BusError::Stopped`] on the stop frame, and
     /// [`BusError::Timeout`] after `deadline`.
     pub fn wait_globals(&mut self, tick: u64, deadline: Instant) -> Result<Globals, BusError> {
-        let (wake, frames, globals, announcer, id) =
-            (&self.wake, &mut self.frames, &self.globals, &self.announcer, self.id);
+        let AgentPort { wake, frames, roster, globals, announcer, dropped, spec, node, id, .. } = self;
+        let (id, wake) = (*id, &*wake);
         let on_core = Cell::new(false);
         let r = bounded(
             "globals",
             deadline,
-            self.spec.slice,
+            spec.slice,
             || wake.token(id, &on_core, TickPage::globals_seq),
             || {
+                let reg = roster.poll(node, spec)?;
                 let mut found = None;
                 let mut newest = None;
                 while let Some(s) = globals.receive().map_err(|e| BusError::iox("receive globals", e))? {
-                    let g = *s.payload();
+                    let w = *s.payload();
+                    let from = s.header().publisher_id().value();
+                    drop(s);
+                    let g = match w.to_model(&spec.shape) {
+                        Ok(g) => g,
+                        Err(e) => {
+                            dropped.note(Topic::Globals, Why::Malformed, &e);
+                            continue;
+                        }
+                    };
+                    if reg.is_none_or(|r| r.globals != from) {
+                        dropped.note(Topic::Globals, Why::Unregistered, &format_args!("publisher {from:#x}"));
+                        continue;
+                    }
                     if g.tick == tick {
                         found = Some(g);
                     } else if g.tick > tick {
@@ -190,7 +232,8 @@ impl AgentPort {
                 if let Some(n) = newest {
                     return Err(superseded(n));
                 }
-                match frames.peek()? {
+                frames.drain(reg.map(|r| r.frame), &spec.shape, dropped)?;
+                match frames.peek() {
                     Some((_, true)) => Err(BusError::Stopped),
                     Some((t, false)) if t > tick => Err(superseded(t)),
                     _ => Ok(None),
@@ -218,16 +261,18 @@ impl AgentPort {
         r
     }
 
-    /// Publishes this agent's control and wakes the world (Futex: only if this
-    /// control completes the tick). `c.id` must be this agent's id.
+    /// Publishes this agent's control (with its count of dropped samples) and wakes the
+    /// world (Futex: only if this control completes the tick). `c.agent` must be this
+    /// agent.
     pub fn publish_control(&mut self, c: &Control) -> Result<(), BusError> {
-        if c.id != self.id {
+        if c.agent != self.agent {
             return Err(BusError::InvalidSize {
-                what: "control id",
-                detail: format!("agent {} cannot publish a control for id {}", self.id, c.id),
+                what: "control",
+                detail: format!("{} cannot publish a control for {}", self.agent, c.agent),
             });
         }
-        self.control.send_copy(*c).map_err(|e| BusError::iox("send control", e))?;
+        let w = WireControl::of(c, &self.spec.shape.fleet, self.dropped.total());
+        self.control.send_copy(w).map_err(|e| BusError::iox("send control", e))?;
         match &self.wake {
             Wake::Futex { page, core, .. } => {
                 page.mark_done(c.tick, *core, 0);
@@ -239,15 +284,25 @@ impl AgentPort {
         Ok(())
     }
 
+    fn drain_goals(&mut self) -> Result<(), BusError> {
+        let from = self.roster.poll(&self.node, &self.spec)?.map(|r| r.goals);
+        self.goals.drain(from, &self.spec.shape, &mut self.dropped)
+    }
+
     /// The newest goal set received so far (non-blocking).
     pub fn latest_goals(&mut self) -> Result<Option<&Goals>, BusError> {
-        self.goals.latest()
+        self.drain_goals()?;
+        Ok(self.goals.latest())
     }
 
     /// Waits (polling every millisecond; meant for start-up) until a goal set of
     /// generation >= `min_generation` arrived.
     pub fn wait_goals(&mut self, min_generation: u32, deadline: Instant) -> Result<&Goals, BusError> {
-        let announcer = &self.announcer;
-        self.goals.wait(min_generation, deadline, || announcer.housekeep())
+        let AgentPort { goals, roster, announcer, dropped, spec, node, .. } = self;
+        goals.wait(min_generation, deadline, |g| {
+            announcer.housekeep();
+            let from = roster.poll(node, spec)?.map(|r| r.goals);
+            g.drain(from, &spec.shape, dropped)
+        })
     }
 }

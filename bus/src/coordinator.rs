@@ -2,6 +2,7 @@
 
 use std::time::Instant;
 
+use cordon_core::frame::{Globals, Goals};
 use iceoryx2::node::Node;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
@@ -9,16 +10,18 @@ use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::ipc;
 
 use crate::domain::create_node;
+use crate::dropped::Dropped;
 use crate::error::BusError;
-use crate::frame::{FrameReader, FrameView};
+use crate::frame::{FrameMsg, FrameReader};
 use crate::futex::TickPage;
 use crate::lifecycle::Announcer;
 use crate::limits::EVENT_GLOBALS;
 use crate::names::{Role, Topic};
+use crate::roster::RosterReader;
 use crate::services::{self, GlobalsPublisher, GoalsPublisher};
 use crate::spec::{BusSpec, WakeStrategy};
 use crate::wait::bounded;
-use crate::wire::{Globals, GoalsHeader, KIND_COORDINATOR, STATE_READY};
+use crate::wire::{goals_to_wire, Globals as WireGlobals, KIND_COORDINATOR, STATE_ASSIGNING, STATE_READY};
 
 /// One per port, created once and never moved in a hot path: its size does not matter.
 #[allow(clippy::large_enum_variant)]
@@ -33,11 +36,13 @@ enum Wake {
 pub struct CoordinatorPort {
     spec: BusSpec,
     frames: FrameReader,
+    roster: RosterReader,
     globals: GlobalsPublisher,
     goals: GoalsPublisher,
     wake: Wake,
     announcer: Announcer,
-    _node: Node<ipc::Service>,
+    dropped: Dropped,
+    node: Node<ipc::Service>,
 }
 
 impl CoordinatorPort {
@@ -58,14 +63,20 @@ impl CoordinatorPort {
                 Wake::Futex(page)
             }
         };
+        let globals = services::globals_publisher(&node, spec)?;
+        let goals = services::goals_publisher(&node, spec)?;
+        let mut announcer = Announcer::new(&node, spec, 0, KIND_COORDINATOR)?;
+        announcer.register([globals.id().value(), goals.id().value()]);
         Ok(CoordinatorPort {
             frames: FrameReader::new(services::frame_subscriber(&node, spec)?),
-            globals: services::globals_publisher(&node, spec)?,
-            goals: services::goals_publisher(&node, spec)?,
+            roster: RosterReader::default(),
+            globals,
+            goals,
             wake,
-            announcer: Announcer::new(&node, spec, 0, KIND_COORDINATOR)?,
+            announcer,
+            dropped: Dropped::default(),
             spec: spec.clone(),
-            _node: node,
+            node,
         })
     }
 
@@ -74,19 +85,35 @@ impl CoordinatorPort {
         self.announcer.announce(STATE_READY)
     }
 
+    /// Announces that the assignment is being computed (tick 0 may take long; the world
+    /// waits as long as this process lives). The next globals end it.
+    pub fn announce_assigning(&mut self) -> Result<(), BusError> {
+        self.announcer.announce(STATE_ASSIGNING)
+    }
+
+    /// What this port dropped so far.
+    pub fn dropped(&self) -> &Dropped {
+        &self.dropped
+    }
+
     /// Waits for the newest frame with tick > `after_tick` (any frame if `None`),
     /// or the stop frame. [`BusError::Timeout`] after `deadline`.
-    pub fn wait_frame(&mut self, after_tick: Option<u64>, deadline: Instant) -> Result<FrameView, BusError> {
-        let (wake, frames, announcer, goals) = (&self.wake, &mut self.frames, &self.announcer, &self.goals);
+    pub fn wait_frame(&mut self, after_tick: Option<u64>, deadline: Instant) -> Result<FrameMsg, BusError> {
+        let CoordinatorPort { wake, frames, roster, announcer, goals, dropped, spec, node, .. } = self;
+        let wake = &*wake;
         bounded(
             "frame",
             deadline,
-            self.spec.slice,
+            spec.slice,
             || match wake {
                 Wake::Futex(page) => page.frame_seq(),
                 Wake::Events { .. } => 0,
             },
-            || frames.take_newer(after_tick),
+            || {
+                let world = roster.poll(node, spec)?.map(|r| r.frame);
+                frames.drain(world, &spec.shape, dropped)?;
+                Ok(frames.take_newer(after_tick, &spec.shape, dropped))
+            },
             |seen, slice| {
                 match wake {
                     Wake::Futex(page) => {
@@ -105,7 +132,9 @@ impl CoordinatorPort {
 
     /// Publishes globals(`g.tick`) and wakes the agents and the world.
     pub fn publish_globals(&mut self, g: &Globals) -> Result<(), BusError> {
-        self.globals.send_copy(*g).map_err(|e| BusError::iox("send globals", e))?;
+        self.globals
+            .send_copy(WireGlobals::of(g, self.dropped.total()))
+            .map_err(|e| BusError::iox("send globals", e))?;
         match &self.wake {
             Wake::Futex(page) => {
                 page.bump_globals();
@@ -125,16 +154,17 @@ impl CoordinatorPort {
 
     /// Publishes a new goal set (one point per UGV). Agents pick it up with
     /// `latest_goals` / `wait_goals`; late subscribers get it from the history.
-    pub fn publish_goals(&mut self, generation: u32, goals: &[[f64; 2]]) -> Result<(), BusError> {
+    pub fn publish_goals(&mut self, g: &Goals) -> Result<(), BusError> {
         let max = self.spec.limits.goals.max_slice_len;
-        if goals.len() > max {
+        if g.points.len() > max {
             return Err(BusError::InvalidSize {
                 what: "goals",
-                detail: format!("{} points, the run supports {max}", goals.len()),
+                detail: format!("{} points, the run supports {max}", g.points.len()),
             });
         }
-        let mut sample = self.goals.loan_slice_uninit(goals.len()).map_err(|e| BusError::iox("loan goals", e))?;
-        *sample.user_header_mut() = GoalsHeader { generation, n: goals.len() as u32 };
-        sample.write_from_slice(goals).send().map(|_| ()).map_err(|e| BusError::iox("send goals", e))
+        let (header, points) = goals_to_wire(g);
+        let mut sample = self.goals.loan_slice_uninit(points.len()).map_err(|e| BusError::iox("loan goals", e))?;
+        *sample.user_header_mut() = header;
+        sample.write_from_slice(&points).send().map(|_| ()).map_err(|e| BusError::iox("send goals", e))
     }
 }

@@ -1,50 +1,49 @@
-//! Receiving frames: the zero-copy [`FrameView`] and the newest-frame reader shared
-//! by the coordinator and the agents.
+//! Receiving frames (coordinator and agents): the newest valid frame of the registered
+//! world, converted to the model's [`Frame`].
 
+use cordon_core::frame::Frame;
 use iceoryx2::prelude::ipc;
 use iceoryx2::sample::Sample;
 
+use crate::dropped::{Dropped, Why};
 use crate::error::BusError;
+use crate::names::Topic;
 use crate::services::FrameSubscriber;
-use crate::wire::{FrameHeader, VehicleState};
+use crate::wire::{frame_from_wire, FrameHeader, Shape, VehicleState, WireError};
 
-/// A received frame, read in place in shared memory (no copy).
-///
-/// Hold at most one `FrameView` at a time (drop it before the second next
-/// `wait_frame`): a receiver may borrow only two frame samples (one held by you,
-/// one in transit); exceeding that makes `wait_frame` fail with an error.
-#[derive(Debug)]
-pub struct FrameView {
-    sample: Sample<ipc::Service, [VehicleState], FrameHeader>,
+/// What the world sent: a frame, or the stop (the run is over).
+#[derive(Debug, Clone, PartialEq)]
+pub enum FrameMsg {
+    /// frame(t), checked against the run's shape.
+    Frame(Frame),
+    /// The run is over.
+    Stop {
+        /// The tick the run stopped at.
+        tick: u64,
+    },
 }
 
-impl FrameView {
-    /// The frame header.
-    pub fn header(&self) -> &FrameHeader {
-        self.sample.user_header()
-    }
+type FrameSample = Sample<ipc::Service, [VehicleState], FrameHeader>;
 
-    /// Every vehicle, ids `0..n_ugv+n_uav` (empty in the stop frame).
-    pub fn vehicles(&self) -> &[VehicleState] {
-        self.sample.payload()
-    }
-
-    /// `header().tick`.
-    pub fn tick(&self) -> u64 {
-        self.header().tick
-    }
-
-    /// True for the stop frame: the run is over.
-    pub fn is_stop(&self) -> bool {
-        self.header().is_stop()
-    }
-}
-
-/// Drains the frame subscriber and keeps only the newest frame.
+/// Drains the frame subscriber and keeps only the newest sample of the registered
+/// world; everything else is dropped and counted as it arrives.
 #[derive(Debug)]
 pub(crate) struct FrameReader {
     sub: FrameSubscriber,
-    stash: Option<FrameView>,
+    stash: Option<FrameSample>,
+}
+
+/// A frame header (and slice) that can be a message of this run at all.
+fn check_shape(h: &FrameHeader, len: usize, shape: &Shape) -> Result<(), WireError> {
+    let f = shape.fleet;
+    if (h.n_ugv as usize, h.n_uav as usize) != (f.n_ugv, f.n_uav) {
+        return Err(WireError::Fleet { n_ugv: h.n_ugv, n_uav: h.n_uav, expected: f });
+    }
+    let expected = if h.is_stop() { 0 } else { f.len() };
+    if len != expected {
+        return Err(WireError::Length { what: "frame", len, expected });
+    }
+    Ok(())
 }
 
 impl FrameReader {
@@ -52,41 +51,52 @@ impl FrameReader {
         FrameReader { sub, stash: None }
     }
 
-    /// Moves every pending frame into the stash, keeping the newest. The previous
-    /// stash is released *before* the next sample is borrowed, so at most one
-    /// sample is borrowed here besides the caller's view.
-    pub(crate) fn drain(&mut self) -> Result<(), BusError> {
+    /// Moves every pending sample of the registered world into the stash, keeping the
+    /// newest (the previous stash is released before the next sample is borrowed). With
+    /// the roster not known yet (`world` None) samples wait in the subscriber.
+    pub(crate) fn drain(&mut self, world: Option<u128>, shape: &Shape, dropped: &mut Dropped) -> Result<(), BusError> {
+        let Some(world) = world else { return Ok(()) };
         loop {
-            let pending = self.sub.has_samples().map_err(|e| BusError::iox("frame subscriber has_samples", e))?;
-            if !pending {
+            let Some(sample) = self.sub.receive().map_err(|e| BusError::iox("receive frame", e))? else {
                 return Ok(());
+            };
+            let h = *sample.user_header();
+            if let Err(e) = check_shape(&h, sample.payload().len(), shape) {
+                dropped.note(Topic::Frame, Why::Malformed, &e);
+                continue;
+            }
+            let from = sample.header().publisher_id().value();
+            if from != world {
+                dropped.note(Topic::Frame, Why::Unregistered, &format_args!("publisher {from:#x}"));
+                continue;
             }
             self.stash = None;
-            match self.sub.receive().map_err(|e| BusError::iox("receive frame", e))? {
-                Some(sample) => self.stash = Some(FrameView { sample }),
-                None => return Ok(()),
+            self.stash = Some(sample);
+        }
+    }
+
+    /// The stashed frame if it is the stop or newer than `after` (older ones are
+    /// dropped), converted; a frame that fails the conversion is dropped and counted.
+    pub(crate) fn take_newer(&mut self, after: Option<u64>, shape: &Shape, dropped: &mut Dropped) -> Option<FrameMsg> {
+        let s = self.stash.take()?;
+        let h = *s.user_header();
+        if h.is_stop() {
+            return Some(FrameMsg::Stop { tick: h.tick });
+        }
+        if after.is_some_and(|a| h.tick <= a) {
+            return None;
+        }
+        match frame_from_wire(&h, s.payload(), shape) {
+            Ok(f) => Some(FrameMsg::Frame(f)),
+            Err(e) => {
+                dropped.note(Topic::Frame, Why::Malformed, &e);
+                None
             }
         }
     }
 
-    /// Drains, then returns the stashed frame if it is the stop frame or newer
-    /// than `after` (frames not newer are dropped).
-    pub(crate) fn take_newer(&mut self, after: Option<u64>) -> Result<Option<FrameView>, BusError> {
-        self.drain()?;
-        match &self.stash {
-            Some(f) if f.is_stop() || after.is_none_or(|a| f.tick() > a) => Ok(self.stash.take()),
-            Some(_) => {
-                self.stash = None;
-                Ok(None)
-            }
-            None => Ok(None),
-        }
-    }
-
-    /// Drains, then reports the newest stashed frame (kept for the next
-    /// `take_newer`): `(tick, is_stop)`.
-    pub(crate) fn peek(&mut self) -> Result<Option<(u64, bool)>, BusError> {
-        self.drain()?;
-        Ok(self.stash.as_ref().map(|f| (f.tick(), f.is_stop())))
+    /// The newest stashed frame's `(tick, is_stop)` (kept for the next `take_newer`).
+    pub(crate) fn peek(&self) -> Option<(u64, bool)> {
+        self.stash.as_ref().map(|s| (s.user_header().tick, s.user_header().is_stop()))
     }
 }

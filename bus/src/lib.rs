@@ -65,19 +65,23 @@
 #![warn(missing_docs)]
 
 mod agent;
-mod auction;
+pub mod args;
+pub mod auction;
 mod cleanup;
 mod coordinator;
+pub mod deadlines;
 mod domain;
+mod dropped;
 mod error;
 mod frame;
 mod futex;
 mod goals;
-pub mod latency;
 mod lifecycle;
 pub mod limits;
 pub mod names;
 mod pinning;
+pub mod process;
+mod roster;
 mod services;
 mod spec;
 mod wait;
@@ -90,14 +94,15 @@ pub use cleanup::{
     cleanup_dead_nodes, list_nodes, remove_run, run_leftovers, DeadNode, NodeInfo, RemoveReport, SHM_DIR,
 };
 pub use coordinator::CoordinatorPort;
+pub use deadlines::Deadlines;
 pub use domain::bus_config;
+pub use dropped::{Dropped, Why};
 pub use error::{BusError, BusResult};
-pub use frame::FrameView;
+pub use frame::FrameMsg;
 pub use futex::remove_tick_page;
-pub use goals::Goals;
 pub use lifecycle::{LifecycleWatch, ReadyReport};
 pub use limits::{Limits, MAX_AGENTS};
 pub use names::{RunId, Topic};
 pub use spec::{BusSpec, WakeStrategy, DEFAULT_SETUP_TIMEOUT, DEFAULT_SLICE, DEFAULT_WORLD_SPIN};
-pub use wire::{AuctionMsg, Control, FrameHeader, Globals, GoalsHeader, Lifecycle, VehicleState};
+pub use wire::{AuctionMsg, Shape, WireError};
 pub use world::{Collected, WorldPort};

@@ -1,5 +1,10 @@
-//! Lifecycle: every process announces `ready` (and `exiting`), the world or a
+//! Lifecycle: every process announces `ready` (and `assigning`, `exiting`) with the
+//! publishers it speaks through (its registration, see `roster.rs`); the world or a
 //! launcher waits for everyone with a deadline and can say exactly who is missing.
+//!
+//! A watch drops (and counts) announcements that cannot be of this run (unknown kind
+//! or state, an id outside the fleet, pid 0) and a second process claiming a role
+//! that a live process already holds.
 //!
 //! Announcements go over the `lifecycle` pub/sub service with a history of 2 per
 //! publisher, so an announcement made before the world subscribed is not lost.
@@ -15,11 +20,14 @@ use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::ipc;
 
 use crate::domain::create_node;
+use crate::dropped::{Dropped, Why};
 use crate::error::BusError;
-use crate::names::Role;
+use crate::names::{Role, Topic};
 use crate::services::{lifecycle_publisher, lifecycle_subscriber, LifecyclePublisher, LifecycleSubscriber};
 use crate::spec::BusSpec;
-use crate::wire::{Lifecycle, KIND_COORDINATOR, KIND_UAV, KIND_UGV, KIND_WORLD, STATE_EXITING, STATE_READY};
+use crate::wire::{
+    split_id, Lifecycle, KIND_COORDINATOR, KIND_UAV, KIND_UGV, KIND_WORLD, STATE_ASSIGNING, STATE_EXITING, STATE_READY,
+};
 
 /// Publishes this process's lifecycle announcements.
 #[derive(Debug)]
@@ -33,14 +41,14 @@ impl Announcer {
     pub(crate) fn new(node: &Node<ipc::Service>, spec: &BusSpec, id: u32, kind: u32) -> Result<Self, BusError> {
         Ok(Announcer {
             publisher: lifecycle_publisher(node, spec)?,
-            me: Lifecycle { id, kind, pid: std::process::id(), state: 0, control_publisher: [0, 0] },
+            me: Lifecycle { id, kind, pid: std::process::id(), state: 0, publishers: [[0, 0]; 2] },
             exiting_sent: false,
         })
     }
 
-    /// Register the control publisher this process speaks through (agents).
-    pub(crate) fn set_control_publisher(&mut self, id: u128) {
-        self.me.control_publisher = crate::wire::split_id(id);
+    /// Register the publishers this process speaks through (see [`Lifecycle::publishers`]).
+    pub(crate) fn register(&mut self, publishers: [u128; 2]) {
+        self.me.publishers = [split_id(publishers[0]), split_id(publishers[1])];
     }
 
     pub(crate) fn announce(&mut self, state: u32) -> Result<(), BusError> {
@@ -58,7 +66,7 @@ impl Announcer {
 
 impl Drop for Announcer {
     fn drop(&mut self) {
-        if !self.exiting_sent && self.me.state == STATE_READY {
+        if !self.exiting_sent && matches!(self.me.state, STATE_READY | STATE_ASSIGNING) {
             let _ = self.announce(STATE_EXITING);
         }
     }
@@ -108,6 +116,7 @@ pub struct LifecycleWatch {
     coordinator: Option<Lifecycle>,
     world: Option<Lifecycle>,
     n_ugv: u32,
+    dropped: Dropped,
     _node: Option<Node<ipc::Service>>,
 }
 
@@ -127,25 +136,69 @@ impl LifecycleWatch {
             coordinator: None,
             world: None,
             n_ugv: spec.limits.n_ugv,
+            dropped: Dropped::default(),
             _node: None,
         })
     }
 
-    /// Receives pending announcements, updates the table and returns them.
+    /// The coordinator's latest accepted announcement.
+    pub fn coordinator(&self) -> Option<&Lifecycle> {
+        self.coordinator.as_ref()
+    }
+
+    /// What the watch dropped so far.
+    pub fn dropped(&self) -> &Dropped {
+        &self.dropped
+    }
+
+    /// The slot an announcement is for, or why it cannot be one of this run.
+    fn slot(&mut self, l: &Lifecycle) -> Result<&mut Option<Lifecycle>, String> {
+        if !matches!(l.state, STATE_READY | STATE_ASSIGNING | STATE_EXITING) {
+            return Err(format!("unknown state {}", l.state));
+        }
+        if l.pid == 0 {
+            return Err("pid 0".into());
+        }
+        let n = self.agents.len() as u32;
+        match l.kind {
+            KIND_UGV | KIND_UAV => {
+                if (l.kind == KIND_UGV) != (l.id < self.n_ugv) || l.id >= n {
+                    return Err(format!(
+                        "kind {} with id {} (the run has {} UGVs, {n} agents)",
+                        l.kind, l.id, self.n_ugv
+                    ));
+                }
+                Ok(&mut self.agents[l.id as usize])
+            }
+            KIND_COORDINATOR | KIND_WORLD if l.id != 0 => Err(format!("kind {} with id {}", l.kind, l.id)),
+            KIND_COORDINATOR => Ok(&mut self.coordinator),
+            KIND_WORLD => Ok(&mut self.world),
+            k => Err(format!("unknown kind {k}")),
+        }
+    }
+
+    /// Receives pending announcements, updates the table and returns the accepted ones.
+    /// A second process claiming a role another live process holds is dropped.
     pub fn poll(&mut self) -> Result<Vec<Lifecycle>, BusError> {
         let mut new = Vec::new();
         while let Some(s) = self.sub.receive().map_err(|e| BusError::iox("receive lifecycle", e))? {
             let l = *s.payload();
-            match l.kind {
-                KIND_UGV | KIND_UAV => {
-                    let kind_ok = (l.kind == KIND_UGV) == (l.id < self.n_ugv);
-                    if let (true, Some(slot)) = (kind_ok, self.agents.get_mut(l.id as usize)) {
-                        *slot = Some(l);
-                    }
+            drop(s);
+            let slot = match self.slot(&l) {
+                Ok(slot) => slot,
+                Err(why) => {
+                    self.dropped.note(Topic::Lifecycle, Why::Malformed, &why);
+                    continue;
                 }
-                KIND_COORDINATOR => self.coordinator = Some(l),
-                KIND_WORLD => self.world = Some(l),
-                _ => continue,
+            };
+            match slot {
+                Some(held) if held.pid != l.pid && crate::process::alive(held.pid) => {
+                    let why =
+                        format!("pid {} claims kind {} id {}, held by live pid {}", l.pid, l.kind, l.id, held.pid);
+                    self.dropped.note(Topic::Lifecycle, Why::Unregistered, &why);
+                    continue;
+                }
+                _ => *slot = Some(l),
             }
             new.push(l);
         }
@@ -154,7 +207,7 @@ impl LifecycleWatch {
 
     /// The current table.
     pub fn report(&self, expect_coordinator: bool) -> ReadyReport {
-        let ready = |l: &Option<Lifecycle>| matches!(l, Some(l) if l.state == STATE_READY);
+        let ready = |l: &Option<Lifecycle>| matches!(l, Some(l) if matches!(l.state, STATE_READY | STATE_ASSIGNING));
         ReadyReport {
             agents: self.agents.clone(),
             coordinator: self.coordinator,

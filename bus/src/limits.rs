@@ -114,6 +114,8 @@ pub struct Limits {
     pub goals: PubSubLimits,
     /// `lifecycle`: every process → world / launcher.
     pub lifecycle: PubSubLimits,
+    /// `roster`: the world → coordinator + N agents, once (exactly one publisher).
+    pub roster: PubSubLimits,
     /// `auction`: N_ugv UGV agents → N_ugv UGV agents + coordinator.
     pub auction: PubSubLimits,
     /// `frame.ev`: world → coordinator + N agents.
@@ -182,6 +184,18 @@ impl Limits {
                 // ready + exiting of each publisher survive until someone subscribes.
                 history_size: 2,
                 subscriber_max_buffer_size: 4,
+                subscriber_max_borrowed_samples: 1,
+                publisher_max_loaned_samples: 1,
+                max_slice_len: 1,
+            },
+            // Published once before frame 0 by the world alone; late subscribers get it
+            // from the history.
+            roster: PubSubLimits {
+                max_publishers: 1,
+                max_subscribers: n + 1 + extra,
+                max_nodes: nodes,
+                history_size: 1,
+                subscriber_max_buffer_size: 1,
                 subscriber_max_borrowed_samples: 1,
                 publisher_max_loaned_samples: 1,
                 max_slice_len: 1,
@@ -275,7 +289,7 @@ mod tests {
             assert!(l.auction.max_publishers >= u as usize && l.auction.max_subscribers > u as usize);
             assert!(l.auction.subscriber_max_buffer_size >= 3, "rounds r, r + 1 and the result");
             assert!(l.auction_event.max_notifiers >= u as usize && l.auction_event.max_listeners >= u as usize);
-            for p in [l.frame, l.globals, l.control, l.goals, l.lifecycle, l.auction] {
+            for p in [l.frame, l.globals, l.control, l.goals, l.lifecycle, l.roster, l.auction] {
                 assert!(p.max_nodes >= procs);
                 assert!(p.subscriber_max_buffer_size >= 1);
                 assert!(p.subscriber_max_borrowed_samples >= 1);

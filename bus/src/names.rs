@@ -79,6 +79,8 @@ pub enum Topic {
     Goals,
     /// pub/sub everyone → world/launcher: `Lifecycle`.
     Lifecycle,
+    /// pub/sub world → everyone, once: `Roster` (who may publish frames, globals, goals).
+    Roster,
     /// event: world → coordinator + agents, "a frame was published" (Events strategy).
     FrameEvent,
     /// event: coordinator → agents, "globals were published" (Events strategy).
@@ -94,12 +96,13 @@ pub enum Topic {
 
 impl Topic {
     /// Every topic, in creation order.
-    pub const ALL: [Topic; 10] = [
+    pub const ALL: [Topic; 11] = [
         Topic::Frame,
         Topic::Globals,
         Topic::Control,
         Topic::Goals,
         Topic::Lifecycle,
+        Topic::Roster,
         Topic::FrameEvent,
         Topic::GlobalsEvent,
         Topic::WorldEvent,
@@ -115,6 +118,7 @@ impl Topic {
             Topic::Control => "control",
             Topic::Goals => "goals",
             Topic::Lifecycle => "lifecycle",
+            Topic::Roster => "roster",
             Topic::FrameEvent => "frame.ev",
             Topic::GlobalsEvent => "globals.ev",
             Topic::WorldEvent => "world.ev",

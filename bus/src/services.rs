@@ -2,11 +2,15 @@
 //!
 //! Every process opens every service it uses with `open_or_create` and the same
 //! limits, so start order does not matter. Concurrent creation is retried: while
-//! one process creates a service, the others may see `HangsInCreation`,
-//! `IsBeingCreatedByAnotherInstance`, `InsufficientPermissions` (the creator has
-//! not yet set the final permissions), `ServiceInCorruptedState` (files not all
-//! written yet), `SystemInFlux`, ... — we retry those until
-//! [`crate::BusSpec::setup_timeout`].
+//! one process creates a service, the others may see it missing, hanging in
+//! creation, being created by another instance, not all written yet, or the system
+//! in flux — [`Retry::Transient`], retried until [`crate::BusSpec::setup_timeout`].
+//! The decision is made on iceoryx2's typed error variants ([`classify`]); a
+//! permission error is fatal at once and names the directory it concerns.
+//!
+//! The `roster` is the one exception: only the world creates it (`create`, exactly
+//! one publisher), everyone else only opens it, so no other process can publish on
+//! it (see `roster.rs`).
 
 use std::fmt::Debug;
 use std::time::{Duration, Instant};
@@ -17,6 +21,10 @@ use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::{ipc, AllocationStrategy, EventId, ServiceName};
+use iceoryx2::service::builder::event::{EventCreateError, EventOpenError, EventOpenOrCreateError};
+use iceoryx2::service::builder::publish_subscribe::{
+    PublishSubscribeCreateError, PublishSubscribeOpenError, PublishSubscribeOpenOrCreateError,
+};
 use iceoryx2::service::port_factory::event::PortFactory as EventFactory;
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory as PubSubFactory;
 
@@ -24,7 +32,7 @@ use crate::error::BusError;
 use crate::limits::{EventLimits, PubSubLimits, EVENT_DEAD_NOTIFIER};
 use crate::names::{service_name, Topic};
 use crate::spec::BusSpec;
-use crate::wire::{AuctionMsg, Control, FrameHeader, Globals, GoalsHeader, Lifecycle, VehicleState};
+use crate::wire::{AuctionMsg, Control, FrameHeader, Globals, GoalsHeader, Lifecycle, Roster, VehicleState};
 
 pub(crate) type FramePublisher = Publisher<ipc::Service, [VehicleState], FrameHeader>;
 pub(crate) type FrameSubscriber = Subscriber<ipc::Service, [VehicleState], FrameHeader>;
@@ -36,41 +44,115 @@ pub(crate) type GoalsPublisher = Publisher<ipc::Service, [[f64; 2]], GoalsHeader
 pub(crate) type GoalsSubscriber = Subscriber<ipc::Service, [[f64; 2]], GoalsHeader>;
 pub(crate) type LifecyclePublisher = Publisher<ipc::Service, Lifecycle, ()>;
 pub(crate) type LifecycleSubscriber = Subscriber<ipc::Service, Lifecycle, ()>;
+pub(crate) type RosterPublisher = Publisher<ipc::Service, Roster, ()>;
+pub(crate) type RosterSubscriber = Subscriber<ipc::Service, Roster, ()>;
 pub(crate) type AuctionPublisher = Publisher<ipc::Service, AuctionMsg, ()>;
 pub(crate) type AuctionSubscriber = Subscriber<ipc::Service, AuctionMsg, ()>;
 
-/// Error names (as printed by `Debug`) that mean "someone else is creating or
-/// removing this service right now".
-const TRANSIENT: [&str; 8] = [
-    "HangsInCreation",
-    "IsBeingCreatedByAnotherInstance",
-    "InsufficientPermissions",
-    "ServiceInCorruptedState",
-    "SystemInFlux",
-    "IsMarkedForDestruction",
-    "AlreadyExists",
-    "DoesNotExist",
-];
+/// What to do after a failed open or create.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Retry {
+    /// Someone else is creating or removing the service right now: try again.
+    Transient,
+    /// The files exist but belong to someone we may not read: fatal, name the path.
+    Permission,
+    /// Anything else (incompatible limits or types, internal failure): fatal.
+    Fatal,
+}
+
+/// iceoryx2's typed errors of opening or creating a service, classified.
+pub(crate) trait Classify: Debug {
+    fn classify(&self) -> Retry;
+}
+
+impl Classify for PublishSubscribeOpenError {
+    fn classify(&self) -> Retry {
+        use PublishSubscribeOpenError as O;
+        match self {
+            O::DoesNotExist | O::HangsInCreation | O::IsMarkedForDestruction | O::ServiceInCorruptedState => {
+                Retry::Transient
+            }
+            O::InsufficientPermissions => Retry::Permission,
+            _ => Retry::Fatal,
+        }
+    }
+}
+
+impl Classify for PublishSubscribeCreateError {
+    fn classify(&self) -> Retry {
+        use PublishSubscribeCreateError as C;
+        match self {
+            C::AlreadyExists | C::IsBeingCreatedByAnotherInstance | C::HangsInCreation | C::ServiceInCorruptedState => {
+                Retry::Transient
+            }
+            C::InsufficientPermissions => Retry::Permission,
+            _ => Retry::Fatal,
+        }
+    }
+}
+
+impl Classify for PublishSubscribeOpenOrCreateError {
+    fn classify(&self) -> Retry {
+        match self {
+            PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(e) => e.classify(),
+            PublishSubscribeOpenOrCreateError::PublishSubscribeCreateError(e) => e.classify(),
+            PublishSubscribeOpenOrCreateError::SystemInFlux => Retry::Transient,
+        }
+    }
+}
+
+impl Classify for EventOpenOrCreateError {
+    fn classify(&self) -> Retry {
+        use EventCreateError as C;
+        use EventOpenError as O;
+        match self {
+            EventOpenOrCreateError::EventOpenError(
+                O::DoesNotExist | O::HangsInCreation | O::IsMarkedForDestruction | O::ServiceInCorruptedState,
+            )
+            | EventOpenOrCreateError::EventCreateError(
+                C::AlreadyExists | C::IsBeingCreatedByAnotherInstance | C::ServiceInCorruptedState,
+            )
+            | EventOpenOrCreateError::SystemInFlux => Retry::Transient,
+            EventOpenOrCreateError::EventOpenError(O::InsufficientPermissions)
+            | EventOpenOrCreateError::EventCreateError(C::InsufficientPermissions) => Retry::Permission,
+            _ => Retry::Fatal,
+        }
+    }
+}
+
+/// Where iceoryx2 keeps a run's service files (for messages).
+pub(crate) fn service_dir(spec: &BusSpec) -> String {
+    match crate::domain::bus_config(&spec.run) {
+        Ok(c) => format!("{}{}", c.global.root_path(), c.global.service.directory),
+        Err(_) => "/tmp/iceoryx2/services".to_string(),
+    }
+}
 
 /// Retries `f` while its error is transient and the budget lasts.
-fn retry<T, E: Debug>(what: &str, budget: Duration, mut f: impl FnMut() -> Result<T, E>) -> Result<T, BusError> {
+fn retry<T, E: Classify>(
+    spec: &BusSpec,
+    what: &str,
+    budget: Duration,
+    mut f: impl FnMut() -> Result<T, E>,
+) -> Result<T, BusError> {
     let start = Instant::now();
     let jitter = u64::from(std::process::id() % 5);
     let mut attempt = 0u64;
     loop {
         match f() {
             Ok(v) => return Ok(v),
-            Err(e) => {
-                let detail = format!("{e:?}");
-                if start.elapsed() >= budget || !TRANSIENT.iter().any(|t| detail.contains(t)) {
-                    return Err(BusError::Iceoryx {
-                        op: format!("open_or_create {what} (after {attempt} retries)"),
-                        detail,
-                    });
+            Err(e) => match e.classify() {
+                Retry::Permission => {
+                    return Err(BusError::Permission { service: what.to_string(), dir: service_dir(spec) });
                 }
-                attempt += 1;
-                std::thread::sleep(Duration::from_millis(1 + jitter + attempt.min(20)));
-            }
+                Retry::Transient if start.elapsed() < budget => {
+                    attempt += 1;
+                    std::thread::sleep(Duration::from_millis(1 + jitter + attempt.min(20)));
+                }
+                _ => {
+                    return Err(BusError::iox(format!("open_or_create {what} (after {attempt} retries)"), e));
+                }
+            },
         }
     }
 }
@@ -98,7 +180,7 @@ macro_rules! open_pubsub {
     ($node:expr, $spec:expr, $topic:expr, $payload:ty, $header:ty, $limits:expr) => {{
         let (s, n) = name($spec, $topic)?;
         let l: &PubSubLimits = $limits;
-        retry(&s, $spec.setup_timeout, || {
+        retry($spec, &s, $spec.setup_timeout, || {
             pubsub_limits!($node.service_builder(&n).publish_subscribe::<$payload>().user_header::<$header>(), l)
                 .open_or_create()
         })
@@ -113,7 +195,7 @@ fn open_event(
     dead_event: bool,
 ) -> Result<EventFactory<ipc::Service>, BusError> {
     let (s, n) = name(spec, topic)?;
-    retry(&s, spec.setup_timeout, || {
+    retry(spec, &s, spec.setup_timeout, || {
         let b = node
             .service_builder(&n)
             .event()
@@ -238,6 +320,39 @@ pub(crate) fn lifecycle_publisher(node: &Node<ipc::Service>, spec: &BusSpec) -> 
 
 pub(crate) fn lifecycle_subscriber(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<LifecycleSubscriber, BusError> {
     port("create lifecycle subscriber", lifecycle(node, spec)?.subscriber_builder().create())
+}
+
+/// The world's roster publisher: the world alone creates the service, with exactly one
+/// publisher; a second creator (or an earlier rogue) is an error, never a peer.
+pub(crate) fn roster_publisher(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<RosterPublisher, BusError> {
+    let (s, n) = name(spec, Topic::Roster)?;
+    let l = &spec.limits.roster;
+    let service = pubsub_limits!(node.service_builder(&n).publish_subscribe::<Roster>().user_header::<()>(), l)
+        .create()
+        .map_err(|e| match e.classify() {
+            Retry::Permission => BusError::Permission { service: s.clone(), dir: service_dir(spec) },
+            _ => BusError::iox(format!("create {s} (the world creates it, once per run)"), e),
+        })?;
+    port("create roster publisher", service.publisher_builder().max_loaned_samples(1).create())
+}
+
+/// Everyone else's roster subscriber, or None while the world has not created the
+/// service yet (call again later).
+pub(crate) fn roster_subscriber(
+    node: &Node<ipc::Service>,
+    spec: &BusSpec,
+) -> Result<Option<RosterSubscriber>, BusError> {
+    let (s, n) = name(spec, Topic::Roster)?;
+    let l = &spec.limits.roster;
+    let opened = pubsub_limits!(node.service_builder(&n).publish_subscribe::<Roster>().user_header::<()>(), l).open();
+    match opened {
+        Ok(service) => Ok(Some(port("create roster subscriber", service.subscriber_builder().create())?)),
+        Err(e) => match e.classify() {
+            Retry::Transient => Ok(None),
+            Retry::Permission => Err(BusError::Permission { service: s, dir: service_dir(spec) }),
+            Retry::Fatal => Err(BusError::iox(format!("open {s}"), e)),
+        },
+    }
 }
 
 fn auction(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<PubSubFactory<ipc::Service, AuctionMsg, ()>, BusError> {

@@ -5,6 +5,9 @@ use std::time::Duration;
 use crate::error::BusError;
 use crate::limits::Limits;
 use crate::names::RunId;
+use crate::wire::Shape;
+use cordon_core::frame::Fleet;
+use cordon_core::model::Model;
 
 /// How receivers are woken up. Data always travels over iceoryx2 pub/sub; only the
 /// wake-up differs. Every process of a run must use the same strategy.
@@ -94,11 +97,14 @@ pub struct BusSpec {
     /// `Futex` with pinning only: how long the world may spin per tick once
     /// every agent of its own core has answered ([`DEFAULT_WORLD_SPIN`]).
     pub world_spin: Duration,
+    /// What every sample must fit (fleet, columns).
+    pub shape: Shape,
 }
 
 impl BusSpec {
-    /// Validates the run id and computes the limits.
-    pub fn new(run_id: &str, n_ugv: u32, n_uav: u32, strategy: WakeStrategy) -> Result<Self, BusError> {
+    /// Validates the run id and computes the limits, for a run of `n_ugv + n_uav`
+    /// vehicles whose frames sweep `columns` columns.
+    pub fn new(run_id: &str, n_ugv: u32, n_uav: u32, columns: u32, strategy: WakeStrategy) -> Result<Self, BusError> {
         Ok(BusSpec {
             run: RunId::new(run_id)?,
             limits: Limits::new(n_ugv, n_uav)?,
@@ -107,7 +113,14 @@ impl BusSpec {
             setup_timeout: DEFAULT_SETUP_TIMEOUT,
             pin_cores: true,
             world_spin: DEFAULT_WORLD_SPIN,
+            shape: Shape { fleet: Fleet { n_ugv: n_ugv as usize, n_uav: n_uav as usize }, columns },
         })
+    }
+
+    /// The spec of a run of `model`.
+    pub fn for_model(run_id: &str, model: &Model, strategy: WakeStrategy) -> Result<Self, BusError> {
+        let s = Shape::of(model);
+        Self::new(run_id, s.fleet.n_ugv as u32, s.fleet.n_uav as u32, s.columns, strategy)
     }
 
     /// `n_ugv + n_uav`.

@@ -13,8 +13,19 @@
 //! | `control`    | [`Control`]            | –               |
 //! | `goals`      | `[[f64; 2]]` slice     | [`GoalsHeader`] |
 //! | `lifecycle`  | [`Lifecycle`]          | –               |
+//! | `roster`     | [`Roster`]             | –               |
 //! | `auction`    | [`AuctionMsg`]         | –               |
+//!
+//! These are the only shapes of the tick's data on the wire, and the functions at the
+//! end of this file the only conversions to and from the model (`cordon_core::frame`).
+//! A conversion from the wire validates against the run's [`Shape`] (fleet, columns):
+//! counts, slice lengths, ids, kinds, phase and column, finite numbers. A sample that
+//! fails is a [`WireError`]; the receiver drops and counts it, never indexes with it.
 
+use cordon_core::frame::{AgentId, Control as ModelControl, Fleet, Frame, Globals as ModelGlobals, Goals, Vehicle};
+use cordon_core::model::Model;
+use cordon_core::switching::Phase;
+use cordon_core::V2;
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Bit 0 of [`VehicleState::flags`]: the vehicle is alive (not destroyed).
@@ -101,8 +112,9 @@ pub struct Globals {
     pub column: u32,
     /// Generation of the goals these values were computed with.
     pub goal_generation: u32,
-    /// Explicit padding, always 0.
-    pub _pad: u32,
+    /// Samples the coordinator has dropped so far (malformed, or not from a registered
+    /// publisher); the world reports them in `summary.faults`.
+    pub dropped: u32,
 }
 
 /// The control an agent computed for one tick.
@@ -112,10 +124,11 @@ pub struct Globals {
 pub struct Control {
     /// Tick of the frame this control answers.
     pub tick: u64,
-    /// Agent id (`0..n_ugv+n_uav`).
+    /// Agent id (`0..n_ugv+n_uav`, UGVs first: `cordon_core::frame::Fleet`).
     pub id: u32,
-    /// Explicit padding, always 0.
-    pub _pad: u32,
+    /// Samples this agent has dropped so far (malformed, or not from a registered
+    /// publisher); the world reports them in `summary.faults`.
+    pub dropped: u32,
     /// Control value (UGV: velocity, UAV: acceleration).
     pub value: [f64; 2],
 }
@@ -143,8 +156,13 @@ pub const KIND_WORLD: u32 = 3;
 pub const STATE_READY: u32 = 1;
 /// [`Lifecycle::state`]: the process is leaving.
 pub const STATE_EXITING: u32 = 2;
+/// [`Lifecycle::state`]: the coordinator is computing the assignment (tick 0 may take
+/// long; the world waits as long as the coordinator lives, see `crate::deadlines`).
+pub const STATE_ASSIGNING: u32 = 3;
 
-/// Announcement of a process (ready / exiting).
+/// Announcement of a process (ready / assigning / exiting) and its registration: the
+/// publishers it speaks through. Receivers accept samples from registered publishers
+/// only (the world learns them here, everyone else from the [`Roster`]).
 #[repr(C)]
 #[derive(ZeroCopySend, Debug, Clone, Copy, Default, PartialEq, Eq)]
 #[type_name("cordon_bus::Lifecycle")]
@@ -155,11 +173,27 @@ pub struct Lifecycle {
     pub kind: u32,
     /// OS process id.
     pub pid: u32,
-    /// [`STATE_READY`] or [`STATE_EXITING`].
+    /// [`STATE_READY`], [`STATE_ASSIGNING`] or [`STATE_EXITING`].
     pub state: u32,
-    /// Agents: the iceoryx2 id (u128, low word first) of the one control publisher
-    /// allowed to speak for this id; the world rejects controls from any other.
-    pub control_publisher: [u64; 2],
+    /// The iceoryx2 ids (u128, low word first; [`split_id`]) of the publishers this
+    /// process speaks through: agent `[control, 0]`, coordinator `[globals, goals]`,
+    /// world `[frame, 0]`.
+    pub publishers: [[u64; 2]; 2],
+}
+
+/// The world's registry of who may publish the run's frames, globals and goals,
+/// published once on `roster` before frame 0 (a service with exactly one publisher
+/// that only the world creates, so it cannot be forged). Ids as [`split_id`].
+#[repr(C)]
+#[derive(ZeroCopySend, Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[type_name("cordon_bus::Roster")]
+pub struct Roster {
+    /// The world's frame publisher.
+    pub frame: [u64; 2],
+    /// The coordinator's globals publisher.
+    pub globals: [u64; 2],
+    /// The coordinator's goals publisher.
+    pub goals: [u64; 2],
 }
 
 /// A u128 iceoryx2 port id as two words (low first) and back.
@@ -208,6 +242,200 @@ pub struct AuctionMsg {
     pub bids: u64,
 }
 
+/// What every sample of a run must fit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shape {
+    /// The vehicles and their numbering.
+    pub fleet: Fleet,
+    /// Number of columns: `Sweep(k)` needs `1 <= k <= columns`.
+    pub columns: u32,
+}
+
+impl Shape {
+    /// The shape of a run of `model`.
+    pub fn of(model: &Model) -> Self {
+        Shape { fleet: model.fleet(), columns: model.partition.columns.len() as u32 }
+    }
+}
+
+/// Why a received sample is not a valid message of this run (the fields name what was
+/// checked, what came and what the run expects).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[allow(missing_docs)]
+pub enum WireError {
+    #[error("{what}: {len} entries, the run has {expected}")]
+    Length { what: &'static str, len: usize, expected: usize },
+    #[error("frame for {n_ugv} UGVs and {n_uav} UAVs, the run has {} and {}", .expected.n_ugv, .expected.n_uav)]
+    Fleet { n_ugv: u32, n_uav: u32, expected: Fleet },
+    #[error("{what}: phase code ({phase}, {column}) is impossible with {columns} columns")]
+    Phase { what: &'static str, phase: u32, column: u32, columns: u32 },
+    #[error("{what}: a non-finite number (entry {index})")]
+    NonFinite { what: &'static str, index: usize },
+    #[error("{what}: agent id {id} is not in 0..{n}")]
+    AgentId { what: &'static str, id: u32, n: usize },
+    #[error("frame: unknown vehicle flags {flags:#x} (entry {index})")]
+    Flags { flags: u32, index: usize },
+}
+
+fn v2(a: [f64; 2]) -> V2 {
+    V2::new(a[0], a[1])
+}
+
+fn finite(what: &'static str, index: usize, xs: &[f64]) -> Result<(), WireError> {
+    if xs.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(WireError::NonFinite { what, index })
+    }
+}
+
+fn phase(what: &'static str, shape: &Shape, code: u32, column: u32) -> Result<Phase, WireError> {
+    let bad = || WireError::Phase { what, phase: code, column, columns: shape.columns };
+    let p = Phase::from_code(code, column).ok_or_else(bad)?;
+    let ok = match p {
+        Phase::Sweep(k) => (1..=shape.columns).contains(&k),
+        _ => column == 0,
+    };
+    if ok {
+        Ok(p)
+    } else {
+        Err(bad())
+    }
+}
+
+impl VehicleState {
+    /// The wire form of one vehicle; `active`: it participates this tick.
+    pub fn of(v: &Vehicle, active: bool) -> Self {
+        VehicleState {
+            pos: [v.pos.x, v.pos.y],
+            vel: [v.vel.x, v.vel.y],
+            flags: if v.alive { FLAG_ALIVE } else { 0 } | if active { FLAG_ACTIVE } else { 0 },
+            _pad: 0,
+        }
+    }
+
+    /// The model's vehicle, checked (entry `index` of a frame).
+    pub fn to_model(&self, index: usize) -> Result<Vehicle, WireError> {
+        if self.flags & !(FLAG_ALIVE | FLAG_ACTIVE) != 0 {
+            return Err(WireError::Flags { flags: self.flags, index });
+        }
+        finite("frame", index, &[self.pos[0], self.pos[1], self.vel[0], self.vel[1]])?;
+        Ok(Vehicle { pos: v2(self.pos), vel: v2(self.vel), alive: self.is_alive() })
+    }
+}
+
+impl FrameHeader {
+    /// The header of frame(t).
+    pub fn of(f: &Frame) -> Self {
+        let (phase, column) = f.phase.code();
+        FrameHeader {
+            tick: f.tick,
+            t: f.t,
+            n_ugv: f.ugvs.len() as u32,
+            n_uav: f.uavs.len() as u32,
+            phase,
+            column,
+            stop: 0,
+            _pad: 0,
+        }
+    }
+}
+
+/// Every vehicle of frame(t), UGVs first (the fleet's numbering); UAVs are active from
+/// the go on.
+pub fn frame_vehicles(f: &Frame) -> impl Iterator<Item = VehicleState> + '_ {
+    let active = f.phase.uavs_active();
+    f.ugvs.iter().map(|v| VehicleState::of(v, true)).chain(f.uavs.iter().map(move |v| VehicleState::of(v, active)))
+}
+
+/// frame(t) back from the wire, checked against the run's shape.
+pub fn frame_from_wire(h: &FrameHeader, vs: &[VehicleState], shape: &Shape) -> Result<Frame, WireError> {
+    let f = shape.fleet;
+    if (h.n_ugv as usize, h.n_uav as usize) != (f.n_ugv, f.n_uav) {
+        return Err(WireError::Fleet { n_ugv: h.n_ugv, n_uav: h.n_uav, expected: f });
+    }
+    if vs.len() != f.len() {
+        return Err(WireError::Length { what: "frame", len: vs.len(), expected: f.len() });
+    }
+    finite("frame header", 0, &[h.t])?;
+    let phase = phase("frame", shape, h.phase, h.column)?;
+    let mut ugvs = Vec::with_capacity(f.n_ugv);
+    let mut uavs = Vec::with_capacity(f.n_uav);
+    for (i, s) in vs.iter().enumerate() {
+        let v = s.to_model(i)?;
+        if i < f.n_ugv {
+            ugvs.push(v);
+        } else {
+            uavs.push(v);
+        }
+    }
+    Ok(Frame { tick: h.tick, t: h.t, phase, ugvs, uavs })
+}
+
+impl Globals {
+    /// The wire form of globals(t), with the coordinator's count of dropped samples.
+    pub fn of(g: &ModelGlobals, dropped: u32) -> Self {
+        let (phase, column) = g.phase.code();
+        Globals {
+            tick: g.tick,
+            gamma: g.gamma,
+            log_beta: g.log_beta,
+            phi_g: g.phi_g,
+            gamma_a: g.gamma_a,
+            log_beta_a: g.log_beta_a,
+            phase,
+            column,
+            goal_generation: g.goal_generation,
+            dropped,
+        }
+    }
+
+    /// The model's globals, checked against the run's shape.
+    pub fn to_model(&self, shape: &Shape) -> Result<ModelGlobals, WireError> {
+        finite("globals", 0, &[self.gamma, self.log_beta, self.phi_g, self.gamma_a, self.log_beta_a])?;
+        Ok(ModelGlobals {
+            tick: self.tick,
+            gamma: self.gamma,
+            log_beta: self.log_beta,
+            phi_g: self.phi_g,
+            gamma_a: self.gamma_a,
+            log_beta_a: self.log_beta_a,
+            phase: phase("globals", shape, self.phase, self.column)?,
+            goal_generation: self.goal_generation,
+        })
+    }
+}
+
+impl Control {
+    /// The wire form of one agent's control, with its count of dropped samples.
+    pub fn of(c: &ModelControl, fleet: &Fleet, dropped: u32) -> Self {
+        Control { tick: c.tick, id: fleet.number(c.agent) as u32, dropped, value: [c.value.x, c.value.y] }
+    }
+
+    /// The agent this control claims to come from, checked against the fleet. The value
+    /// itself is the world's to judge (`World::check_control`: finite, within the limit).
+    pub fn agent(&self, fleet: &Fleet) -> Result<AgentId, WireError> {
+        fleet.agent(self.id as usize).ok_or(WireError::AgentId { what: "control", id: self.id, n: fleet.len() })
+    }
+}
+
+/// A goal set back from the wire: one finite point per UGV.
+pub fn goals_from_wire(h: &GoalsHeader, pts: &[[f64; 2]], shape: &Shape) -> Result<Goals, WireError> {
+    let n = shape.fleet.n_ugv;
+    if h.n as usize != n || pts.len() != n {
+        return Err(WireError::Length { what: "goals", len: pts.len().min(h.n as usize), expected: n });
+    }
+    for (i, p) in pts.iter().enumerate() {
+        finite("goals", i, p)?;
+    }
+    Ok(Goals { generation: h.generation, points: pts.iter().copied().map(v2).collect() })
+}
+
+/// The wire form of a goal set.
+pub fn goals_to_wire(g: &Goals) -> (GoalsHeader, Vec<[f64; 2]>) {
+    (GoalsHeader { generation: g.generation, n: g.points.len() as u32 }, g.points.iter().map(|p| [p.x, p.y]).collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -219,7 +447,8 @@ mod tests {
         assert_eq!(core::mem::size_of::<Globals>(), 64);
         assert_eq!(core::mem::size_of::<Control>(), 32);
         assert_eq!(core::mem::size_of::<GoalsHeader>(), 8);
-        assert_eq!(core::mem::size_of::<Lifecycle>(), 32);
+        assert_eq!(core::mem::size_of::<Lifecycle>(), 48);
+        assert_eq!(core::mem::size_of::<Roster>(), 48);
         assert_eq!(core::mem::size_of::<AuctionMsg>(), 48);
         assert_eq!(join_id(split_id(u128::MAX - 7)), u128::MAX - 7);
     }

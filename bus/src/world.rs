@@ -7,16 +7,20 @@ use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::prelude::ipc;
 
+use cordon_core::frame::{Frame, Globals, Goals};
+
 use crate::domain::create_node;
+use crate::dropped::{Dropped, Why};
 use crate::error::BusError;
 use crate::futex::{TickPage, Woke, NO_LEADER};
-use crate::goals::{Goals, GoalsReader};
+use crate::goals::GoalsReader;
 use crate::lifecycle::{Announcer, LifecycleWatch, ReadyReport};
 use crate::limits::EVENT_FRAME;
 use crate::names::{Role, Topic};
+use crate::roster::RosterWriter;
 use crate::services::{self, ControlSubscriber, FramePublisher, GlobalsSubscriber};
 use crate::spec::{BusSpec, WakeStrategy};
-use crate::wire::{FrameHeader, Globals, VehicleState, KIND_WORLD, STATE_READY};
+use crate::wire::{frame_vehicles, join_id, FrameHeader, Roster, VehicleState, KIND_WORLD, STATE_READY};
 
 /// Core slot of the world when pinning.
 const WORLD_CORE: u32 = 0;
@@ -40,6 +44,13 @@ pub struct Collected {
     /// Controls rejected because they did not come from the publisher the agent
     /// registered in its ready announcement: (claimed id, actual publisher id).
     pub rogue: Vec<(u32, u128)>,
+}
+
+/// The coordinator's registered publishers (from its ready announcement).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct CoordinatorPublishers {
+    globals: u128,
+    goals: u128,
 }
 
 impl Collected {
@@ -70,12 +81,20 @@ pub struct WorldPort {
     wake: Wake,
     watch: LifecycleWatch,
     announcer: Announcer,
+    roster: RosterWriter,
     expected: Vec<bool>,
     /// The control publisher each agent registered when it announced ready.
     registered: Vec<Option<u128>>,
+    coordinator: Option<CoordinatorPublishers>,
     need_globals: bool,
     /// Core leaders of the last published frame (Futex with pinning).
     leaders: Vec<u32>,
+    /// What the world dropped (globals, goals, controls, lifecycle).
+    dropped: Dropped,
+    /// What each agent and the coordinator report they dropped (their latest count).
+    peer_dropped: Vec<u32>,
+    coordinator_dropped: u32,
+    vehicles: Vec<VehicleState>,
     _node: Node<ipc::Service>,
 }
 
@@ -98,18 +117,28 @@ impl WorldPort {
                 Wake::Futex(page)
             }
         };
+        let frame = services::frame_publisher(&node, spec)?;
+        let mut announcer = Announcer::new(&node, spec, 0, KIND_WORLD)?;
+        announcer.register([frame.id().value(), 0]);
+        let n = spec.n_agents() as usize;
         Ok(WorldPort {
-            frame: services::frame_publisher(&node, spec)?,
+            frame,
             controls: services::control_subscriber(&node, spec)?,
             globals: services::globals_subscriber(&node, spec)?,
             goals: GoalsReader::new(services::goals_subscriber(&node, spec)?),
             wake,
             watch: LifecycleWatch::with_node(&node, spec)?,
-            announcer: Announcer::new(&node, spec, 0, KIND_WORLD)?,
-            expected: vec![true; spec.n_agents() as usize],
-            registered: vec![None; spec.n_agents() as usize],
+            announcer,
+            roster: RosterWriter::new(&node, spec)?,
+            expected: vec![true; n],
+            registered: vec![None; n],
+            coordinator: None,
             need_globals: true,
             leaders: Vec::new(),
+            dropped: Dropped::default(),
+            peer_dropped: vec![0; n],
+            coordinator_dropped: 0,
+            vehicles: Vec::with_capacity(n),
             spec: spec.clone(),
             _node: node,
         })
@@ -126,25 +155,69 @@ impl WorldPort {
     }
 
     /// Waits until every agent (and the coordinator if `expect_coordinator`) announced
-    /// ready, or the deadline passed. Returns the report either way.
+    /// ready, or the deadline passed. Returns the report either way. When everyone is
+    /// ready, their registrations are taken and the roster is published (once), so
+    /// that every receiver knows whom to listen to before frame 0.
     pub fn wait_ready(&mut self, expect_coordinator: bool, deadline: Instant) -> Result<ReadyReport, BusError> {
         let announcer = &self.announcer;
         let report = self.watch.wait_ready_with(expect_coordinator, deadline, || announcer.housekeep())?;
         for (r, a) in self.registered.iter_mut().zip(&report.agents) {
-            *r = a.map(|l| crate::wire::join_id(l.control_publisher)).filter(|&p| p != 0);
+            *r = a.map(|l| join_id(l.publishers[0])).filter(|&p| p != 0);
+        }
+        self.coordinator = report
+            .coordinator
+            .map(|l| CoordinatorPublishers { globals: join_id(l.publishers[0]), goals: join_id(l.publishers[1]) });
+        if report.all_ready() {
+            let id = |v: u128| crate::wire::split_id(v);
+            let c = self.coordinator.unwrap_or(CoordinatorPublishers { globals: 0, goals: 0 });
+            self.roster.publish(&Roster {
+                frame: id(self.frame.id().value()),
+                globals: id(c.globals),
+                goals: id(c.goals),
+            })?;
         }
         Ok(report)
     }
 
+    fn drain_goals(&mut self) -> Result<(), BusError> {
+        let from = self.coordinator.map(|c| c.goals);
+        self.goals.drain(from, &self.spec.shape, &mut self.dropped)
+    }
+
     /// The newest goal set received so far (non-blocking).
     pub fn latest_goals(&mut self) -> Result<Option<&Goals>, BusError> {
-        self.goals.latest()
+        self.drain_goals()?;
+        Ok(self.goals.latest())
     }
 
     /// Waits until a goal set of generation >= `min_generation` arrived.
     pub fn wait_goals(&mut self, min_generation: u32, deadline: Instant) -> Result<&Goals, BusError> {
-        let announcer = &self.announcer;
-        self.goals.wait(min_generation, deadline, || announcer.housekeep())
+        let (announcer, roster, shape, dropped) = (&self.announcer, &self.roster, &self.spec.shape, &mut self.dropped);
+        let from = self.coordinator.map(|c| c.goals);
+        self.goals.wait(min_generation, deadline, |g| {
+            announcer.housekeep();
+            roster.housekeep();
+            g.drain(from, shape, dropped)
+        })
+    }
+
+    /// The coordinator's latest lifecycle state (`STATE_ASSIGNING` while it computes the
+    /// assignment), after reading pending announcements.
+    pub fn coordinator_state(&mut self) -> Result<Option<u32>, BusError> {
+        self.watch.poll()?;
+        Ok(self.watch.coordinator().map(|l| l.state))
+    }
+
+    /// What the world itself dropped so far (its lifecycle watch included).
+    pub fn dropped(&self) -> Dropped {
+        let mut d = self.dropped;
+        d.merge(self.watch.dropped());
+        d
+    }
+
+    /// What the agents (by fleet number) and the coordinator last reported they dropped.
+    pub fn peer_dropped(&self) -> (&[u32], u32) {
+        (&self.peer_dropped, self.coordinator_dropped)
     }
 
     /// The lifecycle watch (to poll for `exiting` announcements during the run).
@@ -172,9 +245,18 @@ impl WorldPort {
         (targets, leaders)
     }
 
-    /// Publishes frame(`header.tick`) and wakes the receivers. `vehicles` may be
-    /// shorter than `n_agents` (the stop frame carries none), never longer.
-    pub fn publish_frame(&mut self, header: &FrameHeader, vehicles: &[VehicleState]) -> Result<(), BusError> {
+    /// Publishes frame(t) and wakes the receivers.
+    pub fn publish_frame(&mut self, f: &Frame) -> Result<(), BusError> {
+        let mut vehicles = std::mem::take(&mut self.vehicles);
+        vehicles.clear();
+        vehicles.extend(frame_vehicles(f));
+        let r = self.publish(&FrameHeader::of(f), &vehicles);
+        self.vehicles = vehicles;
+        r
+    }
+
+    /// Publishes a frame as it is on the wire (the stop frame carries no vehicles).
+    fn publish(&mut self, header: &FrameHeader, vehicles: &[VehicleState]) -> Result<(), BusError> {
         let max = self.spec.limits.frame.max_slice_len;
         if vehicles.len() > max {
             return Err(BusError::InvalidSize {
@@ -227,7 +309,7 @@ impl WorldPort {
             stop: 1,
             ..Default::default()
         };
-        self.publish_frame(&header, &[])
+        self.publish(&header, &[])
     }
 
     /// Waits until every agent with `expected_ids_alive[id]` sent its control for
@@ -270,20 +352,42 @@ impl WorldPort {
                 Wake::Events { .. } => 0,
             };
             while let Some(s) = self.controls.receive().map_err(|e| BusError::iox("receive control", e))? {
-                let c = s.payload();
-                let id = c.id as usize;
+                let c = *s.payload();
                 let from = s.header().publisher_id().value();
-                if id < n && self.registered[id].is_some_and(|p| p != from) {
+                drop(s);
+                let id = match c.agent(&self.spec.shape.fleet) {
+                    Ok(a) => self.spec.shape.fleet.number(a),
+                    Err(e) => {
+                        self.dropped.note(Topic::Control, Why::Malformed, &e);
+                        continue;
+                    }
+                };
+                if self.registered[id].is_some_and(|p| p != from) {
                     rogue.push((c.id, from));
                     continue;
                 }
-                if c.tick == tick && id < n && self.expected[id] && controls[id].is_none() {
+                self.peer_dropped[id] = self.peer_dropped[id].max(c.dropped);
+                if c.tick == tick && self.expected[id] && controls[id].is_none() {
                     controls[id] = Some(c.value);
                     outstanding -= 1;
                 }
             }
             while let Some(s) = self.globals.receive().map_err(|e| BusError::iox("receive globals", e))? {
-                let g = *s.payload();
+                let w = *s.payload();
+                let from = s.header().publisher_id().value();
+                drop(s);
+                let g = match w.to_model(&self.spec.shape) {
+                    Ok(g) => g,
+                    Err(e) => {
+                        self.dropped.note(Topic::Globals, Why::Malformed, &e);
+                        continue;
+                    }
+                };
+                if self.coordinator.is_some_and(|c| c.globals != from) {
+                    self.dropped.note(Topic::Globals, Why::Unregistered, &format_args!("publisher {from:#x}"));
+                    continue;
+                }
+                self.coordinator_dropped = self.coordinator_dropped.max(w.dropped);
                 if g.tick == tick && globals.is_none() {
                     globals = Some(g);
                     if need_globals {
@@ -328,6 +432,9 @@ impl WorldPort {
                 }
             }
             self.announcer.housekeep();
+            self.roster.housekeep();
+            // Announcements during the run are only counted (a rogue one is dropped).
+            self.watch.poll()?;
         }
         let missing = (0..n as u32).filter(|&i| self.expected[i as usize] && controls[i as usize].is_none()).collect();
         Ok(Collected {

@@ -12,7 +12,7 @@ const N: u32 = 4;
 const ROUNDS: u32 = 30;
 
 fn spec(tag: &str) -> BusSpec {
-    BusSpec::new(&format!("ta{tag}{}", std::process::id()), N, 1, WakeStrategy::Futex).unwrap()
+    BusSpec::new(&format!("ta{tag}{}", std::process::id()), N, 1, 1, WakeStrategy::Futex).unwrap()
 }
 
 /// Agent `i`'s message of round `r`: a bid in odd rounds for agents 0 and 2, else "no bid".

@@ -3,7 +3,10 @@
 //! The coordinator's per-tick step (DESIGN 3): the central guard-point assignment once,
 //! then each tick the global UGV terms (gamma, B, phi_g), the UAV formation terms
 //! (gamma_a, B_a), and the phase / column switching. Plain functions over plain data:
-//! the `cordon-coordinator` process and the in-process runner both call exactly these.
+//! the `cordon-coordinator` process ([`node`]) and the in-process runner both call
+//! exactly these.
+
+pub mod node;
 
 use cordon_core::assignment::{self, Assignment};
 use cordon_core::frame::{Frame, Globals, Goals};

@@ -61,6 +61,11 @@ impl Model {
         Ok(Model { scenario: s.clone(), partition, switching, ugv_nav, uav, formation, target, nav_mode })
     }
 
+    /// The fleet and its numbering (UGVs first).
+    pub fn fleet(&self) -> crate::frame::Fleet {
+        crate::frame::Fleet { n_ugv: self.n_ugv(), n_uav: self.n_uav() }
+    }
+
     pub fn n_ugv(&self) -> usize {
         self.scenario.ugv.count as usize
     }

@@ -2,8 +2,10 @@
 //!
 //! The world's per-tick step (DESIGN 3): integrate `xdot = u` (UGVs) and `yddot = w`
 //! (UAVs, only from the go on), move the target, run the sensors, keep the metrics.
-//! The `cordon-world` process and the in-process runner both call [`World::step`].
+//! The `cordon-world` process ([`node`]) and the in-process runner both call
+//! [`World::step`].
 
+pub mod node;
 pub mod world;
 
 pub use cordon_core::metrics::{Detection, Fault, Metrics};

@@ -1,7 +1,7 @@
 //! World state and its tick.
 
 use cordon_core::coverage::Coverage;
-use cordon_core::frame::{Frame, Globals, Goals, Kind, Vehicle};
+use cordon_core::frame::{AgentId, Frame, Globals, Goals, Kind, Vehicle};
 use cordon_core::init::InitialState;
 use cordon_core::metrics::{Detection, Fault, Metrics};
 use cordon_core::model::Model;
@@ -20,6 +20,14 @@ pub struct Controls {
 impl Controls {
     pub fn zeros(n_ugv: usize, n_uav: usize) -> Self {
         Controls { ugv: vec![V2::zeros(); n_ugv], uav: vec![V2::zeros(); n_uav] }
+    }
+
+    /// Set one agent's control of this tick.
+    pub fn set(&mut self, agent: AgentId, u: V2) {
+        match agent.kind {
+            Kind::Ugv => self.ugv[agent.index] = u,
+            Kind::Uav => self.uav[agent.index] = u,
+        }
     }
 }
 
@@ -120,7 +128,8 @@ impl World {
     /// Mark a vehicle lost because of `what`: it stops and stays where it is, and a
     /// fault is recorded. A lost UGV's guard point is resolved when the coordinator's
     /// next goals arrive ([`World::set_goals`]).
-    pub fn mark_lost(&mut self, kind: Kind, id: usize, what: &str) {
+    pub fn mark_lost(&mut self, agent: AgentId, what: &str) {
+        let (kind, id) = (agent.kind, agent.index);
         let v = match kind {
             Kind::Ugv => self.ugvs.get_mut(id),
             Kind::Uav => self.uavs.get_mut(id),
@@ -136,7 +145,7 @@ impl World {
             Kind::Uav => None,
         };
         self.metrics.faults.push(Fault {
-            who: format!("{} {id}", kind.name()),
+            who: agent.to_string(),
             tick: self.tick,
             time_s: self.time(),
             what: what.to_string(),
@@ -174,10 +183,10 @@ impl World {
     }
 
     /// Whether a vehicle is alive.
-    pub fn alive(&self, kind: Kind, id: usize) -> bool {
-        match kind {
-            Kind::Ugv => self.ugvs.get(id).is_some_and(|v| v.alive),
-            Kind::Uav => self.uavs.get(id).is_some_and(|v| v.alive),
+    pub fn alive(&self, agent: AgentId) -> bool {
+        match agent.kind {
+            Kind::Ugv => self.ugvs.get(agent.index).is_some_and(|v| v.alive),
+            Kind::Uav => self.uavs.get(agent.index).is_some_and(|v| v.alive),
         }
     }
 

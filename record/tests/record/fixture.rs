@@ -30,12 +30,12 @@ pub fn tmp(name: &str) -> PathBuf {
 fn make(name: &str, overrides: &[&str]) -> Fixture {
     let dir = tmp(name);
     let ov: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    let model = cordon_runner::load::load(&paper(), &ov).unwrap();
+    let model = cordon_bus::args::load_model(&paper(), &ov).unwrap();
     let mut csv = CsvLog::create(&dir, model.scenario.run.log_every).unwrap();
     let mut bin = RunBinWriter::create(&dir, &model).unwrap();
     let world = {
         let mut recs: [&mut dyn Recorder; 2] = [&mut csv, &mut bin];
-        cordon_runner::inproc::run(&model, &mut recs, |_| true).unwrap()
+        cordon::inproc::run(&model, &mut recs, |_| true).unwrap()
     };
     csv.finish().unwrap();
     bin.finish(world.metrics.detection.as_ref()).unwrap();

@@ -1,0 +1,133 @@
+//! The `cordon-agent` process: one vehicle's control every tick, over the bus.
+//!
+//! ```text
+//! ports (+ the auction port for a UGV in auction mode) -> announce ready
+//! loop { wait frame(t) (a dead or silent world ends it) -> stop? exit
+//!        [tick 0, auction: agree on every goal with the other UGV agents]
+//!        [central law: wait globals(t)] -> goal in force -> Agent::step -> publish control(t) }
+//! ```
+//! The step is [`crate::Agent::step`], the very function the in-process runner calls.
+
+use std::time::Instant;
+
+use cordon_bus::auction::{agent_port, agree_on_goals};
+use cordon_bus::process::{wait_for_world, PeerError};
+use cordon_bus::{AgentPort, BusError, BusSpec, Deadlines, FrameMsg};
+use cordon_core::frame::{AgentId, Control, Goals, Kind};
+use cordon_core::model::Model;
+use cordon_core::V2;
+
+use crate::faults::Fault;
+use crate::Agent;
+
+/// Why an agent process stopped before the stop frame.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NodeError {
+    #[error("agent {agent}: {source}")]
+    Bus { agent: AgentId, source: BusError },
+    #[error("agent {agent}: {source}")]
+    World { agent: AgentId, source: PeerError },
+    #[error("agent {agent}: the auction: {why}")]
+    Auction { agent: AgentId, why: String },
+    #[error("agent {agent}: no goal in goal set {generation}")]
+    NoGoal { agent: AgentId, generation: u32 },
+}
+
+/// How the process was started.
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    /// The world's pid: exit as soon as it is gone.
+    pub world_pid: Option<u32>,
+    /// A fault to inject (fault tests only).
+    pub fault: Option<Fault>,
+}
+
+/// Runs until the stop frame.
+pub fn run(model: &Model, spec: &BusSpec, agent: AgentId, opts: &Options) -> Result<(), NodeError> {
+    let bus = |source| NodeError::Bus { agent, source };
+    let world = |source| NodeError::World { agent, source };
+    let d = Deadlines::default();
+    let mut port = AgentPort::new(spec, agent).map_err(bus)?;
+    // the auction port exists before we are ready: every subscriber before the first bid
+    let mut auction = agent_port(model, spec, agent).map_err(bus)?;
+    let rogue = match opts.fault {
+        Some(Fault::OtherId(n)) => model.fleet().agent(n as usize).map(|a| AgentPort::new(spec, a)).transpose(),
+        _ => Ok(None),
+    }
+    .map_err(bus)?;
+    port.announce_ready().map_err(bus)?;
+    if opts.fault == Some(Fault::Hang) {
+        loop {
+            std::thread::sleep(std::time::Duration::from_secs(3600));
+        }
+    }
+    let mut rogue = rogue;
+    let mut me = Agent::new(model, agent);
+    let mut goals: Option<Goals> = None;
+    let mut last: Option<u64> = None;
+    loop {
+        let frame = match wait_for_world(|dl| port.wait_frame(last, dl), opts.world_pid, d.world_silence) {
+            Ok(Some(FrameMsg::Frame(f))) => f,
+            Ok(Some(FrameMsg::Stop { .. }) | None) => return Ok(()),
+            Err(e) => return Err(world(e)),
+        };
+        let tick = frame.tick;
+        if matches!(opts.fault, Some(Fault::CrashAt(n)) if tick >= n) {
+            // SAFETY: killing ourselves, as a crash would.
+            unsafe {
+                libc::kill(std::process::id() as i32, libc::SIGKILL);
+            }
+        }
+        // auction assignment: on frame 0 the UGVs agree on every goal before control 0
+        if let Some(a) = auction.as_mut().filter(|_| goals.is_none()) {
+            let g = agree_on_goals(a, model, &frame, agent.index as u32, opts.world_pid);
+            goals = Some(g.map_err(|why| NodeError::Auction { agent, why })?);
+        }
+        let globals = if me.needs_globals() {
+            match port.wait_globals(tick, Instant::now() + d.world_silence) {
+                Ok(g) => Some(g),
+                Err(BusError::Stopped) => return Ok(()),
+                Err(BusError::Superseded { .. }) => {
+                    // fell behind: skip to the newest frame
+                    last = Some(tick);
+                    continue;
+                }
+                Err(e) => return Err(bus(e)),
+            }
+        } else {
+            None
+        };
+        let goal = if agent.kind == Kind::Ugv {
+            // Central: the globals name the generation in force. Local: take whatever
+            // newer goal set has arrived (a reassignment after a loss).
+            let need = globals.map_or(1, |g| g.goal_generation.max(1));
+            if globals.is_none() {
+                if let Some(g) = port.latest_goals().map_err(bus)? {
+                    if goals.as_ref().is_none_or(|have| g.generation > have.generation) {
+                        goals = Some(g.clone());
+                    }
+                }
+            }
+            if goals.as_ref().is_none_or(|g| g.generation < need) {
+                goals = Some(port.wait_goals(need, Instant::now() + d.world_silence).map_err(bus)?.clone());
+            }
+            let g = goals.as_ref().ok_or(NodeError::NoGoal { agent, generation: need })?;
+            *g.points.get(agent.index).ok_or(NodeError::NoGoal { agent, generation: g.generation })?
+        } else {
+            V2::zeros()
+        };
+        let mut u = me.step(&frame, globals.as_ref(), goal);
+        match opts.fault {
+            Some(Fault::Nan(n)) if tick >= n => u = V2::new(f64::NAN, f64::NAN),
+            Some(Fault::TooFast(n)) if tick >= n => u *= 1000.0,
+            _ => {}
+        }
+        port.publish_control(&Control { tick, agent, value: u }).map_err(bus)?;
+        if let Some(r) = rogue.as_mut() {
+            let other = r.agent();
+            // a second publisher speaking for another agent: the world must reject it
+            let _ = r.publish_control(&Control { tick, agent: other, value: V2::new(1e3, 1e3) });
+        }
+        last = Some(tick);
+    }
+}

@@ -1,0 +1,158 @@
+//! `cordon run`: one mission, in this process (`--inproc`) or as one process per role
+//! and vehicle (the default), writing the run directory.
+
+use super::{model, progress_bar};
+use cordon::{inproc, launch};
+use cordon_bus::process::Exit;
+use cordon_core::model::Model;
+use cordon_record::output::{write_resolved, CsvLog, Summary};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[allow(clippy::too_many_arguments)]
+pub fn run(
+    path: &Path,
+    seed: Option<u64>,
+    out: Option<PathBuf>,
+    inproc: bool,
+    strategy: &str,
+    set: Vec<String>,
+    faults: &[String],
+    world_args: Vec<String>,
+) -> Result<(), Exit> {
+    let model = model(path, seed, set)?;
+    let s = &model.scenario;
+    let dir = out.unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-s{}", s.run.name, s.run.seed)));
+    if !inproc {
+        return run_multiprocess(&model, &dir, strategy, faults, world_args);
+    }
+    std::fs::create_dir_all(&dir).map_err(|e| Exit::Run(format!("{}: {e}", dir.display())))?;
+    write_resolved(&dir, &model).map_err(Exit::Run)?;
+    let mut log = CsvLog::create(&dir, s.run.log_every).map_err(Exit::Run)?;
+    let mut bin = cordon_record::RunBinWriter::create(&dir, &model).map_err(Exit::Run)?;
+    let start = Instant::now();
+    let max_ticks = (s.run.max_time / s.run.dt).ceil() as u64;
+    let pb = progress_bar(max_ticks, &format!("{}-s{}", s.run.name, s.run.seed));
+    cordon_bus::process::install_signal_handlers();
+    let world = inproc::run(&model, &mut [&mut log, &mut bin], |w| {
+        if w.tick() % 200 == 0 {
+            pb.set_position(w.tick());
+        }
+        !cordon_bus::process::stop_requested()
+    })
+    .map_err(Exit::Run)?;
+    let interrupted = cordon_bus::process::stop_requested();
+    pb.finish_and_clear();
+    log.finish().map_err(Exit::Run)?;
+    bin.finish(world.metrics.detection.as_ref()).map_err(Exit::Run)?;
+    let mut summary =
+        Summary::new(&model, &world.metrics, &world.fence_gaps(), "inproc", start.elapsed().as_secs_f64());
+    summary.interrupted = interrupted;
+    summary.write(&dir).map_err(Exit::Run)?;
+    figures(&dir);
+    println!("{}", one_line(&summary, &dir));
+    if interrupted {
+        return Err(Exit::Interrupted);
+    }
+    Ok(())
+}
+
+/// `KIND:ID:MODE[:ARG]` (fault tests) -> (the agent, `MODE[:ARG]` for its `--fault`).
+fn parse_fault(z: &str) -> Option<(cordon_core::frame::AgentId, String)> {
+    let (kind, rest) = z.split_once(':')?;
+    let (id, fault) = rest.split_once(':')?;
+    let index: usize = id.parse().ok()?;
+    let agent = match kind {
+        "ugv" => cordon_core::frame::AgentId::ugv(index),
+        "uav" => cordon_core::frame::AgentId::uav(index),
+        _ => return None,
+    };
+    fault.parse::<cordon_agent::faults::Fault>().ok()?;
+    Some((agent, fault.to_string()))
+}
+
+pub fn run_multiprocess(
+    model: &Model,
+    dir: &Path,
+    strategy: &str,
+    faults: &[String],
+    world_args: Vec<String>,
+) -> Result<(), Exit> {
+    for z in faults {
+        if parse_fault(z).is_none() {
+            return Err(Exit::Input(format!("--fault {z:?}: expected KIND:ID:MODE[:ARG]")));
+        }
+    }
+    let strategy = strategy.parse().map_err(|e: cordon_bus::BusError| Exit::Input(format!("--strategy: {e}")))?;
+    let bin_dir = std::env::current_exe()
+        .ok()
+        .and_then(|p| p.parent().map(Path::to_path_buf))
+        .ok_or_else(|| Exit::Run("cannot locate the cordon binaries".into()))?;
+    let opts = launch::LaunchOpts {
+        bin_dir,
+        out: dir.to_path_buf(),
+        run_id: launch::default_run_id(model),
+        strategy,
+        grace: cordon_bus::Deadlines::default().grace,
+        faults: faults.iter().filter_map(|z| parse_fault(z)).collect(),
+        world_args,
+    };
+    if let Err(e) = launch::launch(model, &opts) {
+        if e == launch::Interrupted.to_string() {
+            return Err(Exit::Interrupted);
+        }
+        return Err(Exit::Run(e));
+    }
+    figures(dir);
+    let text =
+        std::fs::read_to_string(dir.join("summary.json")).map_err(|e| Exit::Run(format!("summary.json: {e}")))?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| Exit::Run(format!("summary.json: {e}")))?;
+    println!(
+        "{}-s{}: {} processes, tick latency p50 {:.0} us p99 {:.0} us; go {}, {} columns swept, target {}; wrote {}",
+        model.scenario.run.name,
+        model.scenario.run.seed,
+        v["processes"],
+        v["tick_latency_us"]["p50"].as_f64().unwrap_or(f64::NAN),
+        v["tick_latency_us"]["p99"].as_f64().unwrap_or(f64::NAN),
+        opt(v["go_time_s"].as_f64()),
+        v["columns_swept"],
+        if v["target"]["detected"].as_bool() == Some(true) {
+            format!("found by {}", v["target"]["by"].as_str().unwrap_or("?"))
+        } else {
+            "not found".into()
+        },
+        dir.display()
+    );
+    Ok(())
+}
+
+/// Draw the run's figures; a plotting problem is a warning, never a failed run.
+pub fn figures(dir: &Path) {
+    if let Err(e) = cordon_record::plot_run(dir) {
+        eprintln!("warning: figures: {e}");
+    }
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or("never".into(), |x| format!("{x:.1} s"))
+}
+
+fn one_line(s: &Summary, dir: &Path) -> String {
+    let found = match (&s.target.by, s.target.time_s) {
+        (Some(by), Some(t)) => format!("target found by {by} {} at {t:.1} s", s.target.agent.unwrap_or(0)),
+        _ => "target not found".into(),
+    };
+    format!(
+        "{}-s{}: go {} (lower bound {}), {} columns swept by {}, {}; min separation {:.1} m, {} breaches; wrote {}",
+        s.scenario,
+        s.seed,
+        opt(s.go_time_s),
+        opt(s.go_time_lower_bound_s),
+        s.columns_swept,
+        opt(s.sweep_end_time_s),
+        found,
+        s.min_ugv_separation_m,
+        s.shell_breaches,
+        dir.display()
+    )
+}

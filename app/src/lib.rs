@@ -1,0 +1,11 @@
+//! # cordon (the app)
+//!
+//! The ways to fly a mission, around the role steps of `cordon-world`,
+//! `cordon-coordinator` and `cordon-agent`: [`inproc`] runs every role in this one
+//! process in the order of the lockstep; [`launch`] starts them as separate processes
+//! and makes sure nothing is left; [`sweep`] runs many seeds in process on every core.
+//! The `cordon` binary (`main.rs`) is the command line over these.
+
+pub mod inproc;
+pub mod launch;
+pub mod sweep;

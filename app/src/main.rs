@@ -1,0 +1,137 @@
+//! `cordon`: run the switched UGV–UAV search (see `cordon --help`).
+
+mod commands;
+
+use clap::{Parser, Subcommand};
+use commands::{check, clean, files, run, sweep};
+use cordon_bus::process::{init_tracing, Exit};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "cordon", version, about = "Switched UGV-UAV cooperative search for a moving target")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Fly a scenario's whole mission and write the run directory.
+    Run {
+        /// Scenario file (TOML, see README "Scenario keys").
+        scenario: PathBuf,
+        /// RNG seed (overrides run.seed).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Output directory [default: runs/<name>-s<seed>/].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run world, coordinator and agents in this one process.
+        #[arg(long)]
+        inproc: bool,
+        /// Multi-process wake-up strategy: futex (fast) or events (iceoryx2 events, naive).
+        #[arg(long, default_value = "futex")]
+        strategy: String,
+        #[command(flatten)]
+        deadlines: cordon_bus::deadlines::DeadlineArgs,
+        /// Fault tests: start one agent with an injected fault (KIND:ID:MODE[:ARG],
+        /// see agent/src/faults.rs). Repeatable.
+        #[arg(long, hide = true)]
+        fault: Vec<String>,
+        /// Override a scenario key: section.key=value (TOML value syntax). Repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Many seeds in process on every core: per-seed rows (CSV), aggregate (JSON) and a
+    /// markdown table on stdout.
+    Sweep {
+        scenario: PathBuf,
+        /// Seeds, inclusive: A..B.
+        #[arg(long, default_value = "1..20")]
+        seeds: String,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Worker threads [default: every core].
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Output directory [default: runs/sweep-<name>/].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Remove whatever crashed runs left in /dev/shm and /tmp/iceoryx2 (runs whose
+    /// processes are all gone; a live run is never touched).
+    Clean,
+    /// Redraw the figures of a run directory (into RUN_DIR/figures/).
+    Plot { run_dir: PathBuf },
+    /// Rebuild the CSVs (--format csv) or write an MCAP file for Foxglove (--format mcap)
+    /// from RUN_DIR/run.bin.
+    Export {
+        run_dir: PathBuf,
+        #[arg(long, value_enum)]
+        format: files::ExportFormat,
+        /// CSV: one row every N ticks [default: the run's log_every].
+        #[arg(long)]
+        every: Option<u64>,
+        /// CSV: output directory [default: RUN_DIR/export]; MCAP: output file
+        /// [default: RUN_DIR/run.mcap].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Benchmarks (release build): runs `cordon-bench` with the same arguments
+    /// (`cordon bench --help` lists them).
+    #[command(disable_help_flag = true)]
+    Bench {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
+    /// Validate a scenario and print its derived layout.
+    Check {
+        scenario: PathBuf,
+        /// RNG seed (overrides run.seed).
+        #[arg(long)]
+        seed: Option<u64>,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Also write the complete effective scenario (every default filled in) here.
+        #[arg(long, value_name = "FILE")]
+        resolved: Option<PathBuf>,
+    },
+}
+
+fn main() -> ExitCode {
+    init_tracing();
+    let cli = Cli::parse();
+    let r = match cli.cmd {
+        Cmd::Run { scenario, seed, out, inproc, strategy, deadlines, fault, set } => {
+            run::run(&scenario, seed, out, inproc, &strategy, set, &fault, deadlines.to_args())
+        }
+        Cmd::Check { scenario, seed, set, resolved } => check::check(&scenario, seed, &set, resolved.as_deref()),
+        Cmd::Plot { run_dir } => files::plot(&run_dir),
+        Cmd::Clean => clean::clean(),
+        Cmd::Export { run_dir, format, every, out } => files::export(&run_dir, format, every, out),
+        Cmd::Sweep { scenario, seeds, set, jobs, out } => sweep::sweep(&scenario, &seeds, set, jobs, out),
+        Cmd::Bench { args } => bench(&args),
+    };
+    match r {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => e.report(),
+    }
+}
+
+/// `cordon bench ARGS...` is `cordon-bench ARGS...` from beside this binary.
+fn bench(args: &[String]) -> Result<(), Exit> {
+    let exe = std::env::current_exe()
+        .ok()
+        .and_then(|p| p.parent().map(|d| d.join("cordon-bench")))
+        .ok_or_else(|| Exit::Run("cannot locate the cordon binaries".into()))?;
+    let status = std::process::Command::new(&exe)
+        .args(args)
+        .status()
+        .map_err(|e| Exit::Run(format!("{}: {e} (build it: cargo build --release -p cordon-bench)", exe.display())))?;
+    match status.code() {
+        Some(0) => Ok(()),
+        Some(2) => Err(Exit::Input("cordon-bench: bad arguments (see above)".into())),
+        _ => Err(Exit::Run(format!("cordon-bench failed ({status})"))),
+    }
+}

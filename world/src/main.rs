@@ -1,0 +1,36 @@
+//! `cordon-world --run-id RUN --scenario FILE [--out DIR]`: the world process.
+
+use clap::Parser;
+use cordon_bus::args::RunArgs;
+use cordon_bus::deadlines::DeadlineArgs;
+use cordon_bus::process::{init_tracing, Exit};
+use cordon_world::node::{run, Options};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(about = "cordon world process: integrates the state, owns simulated time, writes the run directory")]
+struct Args {
+    #[command(flatten)]
+    run: RunArgs,
+    /// Run directory [default: runs/<name>-s<seed>/].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    deadlines: DeadlineArgs,
+}
+
+fn main() -> ExitCode {
+    init_tracing();
+    let a = Args::parse();
+    let r = a.run.setup().and_then(|(model, spec)| {
+        let s = &model.scenario.run;
+        let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-s{}", s.name, s.seed)));
+        let opts = Options { out, deadlines: a.deadlines.deadlines() };
+        run(&model, &spec, &opts).map(|_| ()).map_err(|e| Exit::Run(e.to_string()))
+    });
+    match r {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => e.report(),
+    }
+}

@@ -1,0 +1,279 @@
+//! The `cordon-world` process: owns simulated time; publishes frame(t), collects
+//! globals(t) and every control(t), integrates, records, writes the run directory.
+//!
+//! ```text
+//! ports -> announce ready -> wait until every process is ready (names who is not)
+//!       -> (roster published) -> run directory
+//! loop { stop asked? end | publish frame(t) -> gather globals(t) + every control(t)
+//!        (faults: a dead agent is lost at once, a silent live one after the tick
+//!        deadline; a dead coordinator ends the run) -> validate controls
+//!        -> World::step -> record }
+//! stop frame -> files flushed -> summary.json
+//! ```
+//! The step is [`crate::World::step`], the very function the in-process runner calls.
+//! SIGINT / SIGTERM end the run cleanly at the end of the tick (`"interrupted": true`).
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use cordon_bus::process::{alive, install_signal_handlers, stop_requested};
+use cordon_bus::wire::STATE_ASSIGNING;
+use cordon_bus::{cleanup_dead_nodes, BusError, BusSpec, Deadlines, WorldPort};
+use cordon_core::frame::{AgentId, Fleet, Globals};
+use cordon_core::init::initial_state;
+use cordon_core::model::Model;
+use cordon_core::V2;
+use cordon_record::output::{write_resolved, CsvLog, Latency, Recorder, Summary, TickView};
+use cordon_record::RunBinWriter;
+
+use crate::{Controls, World};
+
+/// Why the world stopped before the mission ended.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NodeError {
+    #[error("world: {0}")]
+    Bus(#[from] BusError),
+    #[error("world: not every process came up within {} s: missing {missing}", .waited.as_secs())]
+    NotReady { waited: Duration, missing: String },
+    #[error("world: the coordinator (pid {pid}) died; tick {tick} has no globals")]
+    CoordinatorDied { pid: u32, tick: u64 },
+    #[error("world: no globals from the coordinator within {} ms at tick {tick}", .waited.as_millis())]
+    NoGlobals { waited: Duration, tick: u64 },
+    #[error("world: goals of generation {generation}: {source}")]
+    Goals { generation: u32, source: BusError },
+    #[error("world: {0}")]
+    Record(String),
+}
+
+/// Options of the world process.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// The run directory.
+    pub out: PathBuf,
+    pub deadlines: Deadlines,
+}
+
+/// p50 / p99 / max of per-tick latencies, microseconds.
+pub fn latency_stats(samples: &mut [Duration]) -> Latency {
+    if samples.is_empty() {
+        return Latency { p50: 0.0, p99: 0.0, max: 0.0 };
+    }
+    samples.sort_unstable();
+    let q = |p: f64| samples[((samples.len() - 1) as f64 * p).round() as usize].as_secs_f64() * 1e6;
+    Latency { p50: q(0.5), p99: q(0.99), max: q(1.0) }
+}
+
+/// One tick's answers, gathered over as many `collect` calls as the faults need.
+struct Gathered {
+    controls: Vec<Option<[f64; 2]>>,
+    globals: Option<Globals>,
+    /// Agents (by fleet number) lost during this tick, with the reason.
+    lost: Vec<(usize, String)>,
+    /// Controls from a publisher that is not the claimed agent's registered one.
+    rogue: Vec<(u32, u128)>,
+}
+
+/// Everything the world knows of its peers' processes.
+struct Peers {
+    fleet: Fleet,
+    pids: Vec<u32>,
+    coordinator: u32,
+}
+
+fn gather(port: &mut WorldPort, world: &World, tick: u64, peers: &Peers, d: &Deadlines) -> Result<Gathered, NodeError> {
+    let n = peers.pids.len();
+    let mut expected: Vec<bool> = peers.fleet.iter().map(|a| world.alive(a)).collect();
+    let mut g = Gathered { controls: vec![None; n], globals: None, lost: Vec::new(), rogue: Vec::new() };
+    // Tick 0 holds the assignment (or the agents' auction): the deadline counts from the
+    // coordinator's globals, which come when it is done; until then it only has to live.
+    let mut hard = (tick > 0).then(|| Instant::now() + d.tick);
+    let mut told = false;
+    loop {
+        let need_globals = g.globals.is_none();
+        let slice_end = (Instant::now() + d.world_slice).min(hard.unwrap_or(Instant::now() + d.world_slice));
+        let c = port.collect(tick, &expected, need_globals, slice_end)?;
+        g.rogue.extend(c.rogue.iter().copied());
+        for (i, v) in c.controls.iter().enumerate() {
+            if v.is_some() && expected[i] {
+                g.controls[i] = *v;
+                expected[i] = false;
+            }
+        }
+        if g.globals.is_none() {
+            g.globals = c.globals;
+            if g.globals.is_some() && hard.is_none() {
+                hard = Some(Instant::now() + d.tick);
+            }
+        }
+        if c.complete() || (c.missing.is_empty() && g.globals.is_some()) {
+            return Ok(g);
+        }
+        if g.globals.is_none() && !alive(peers.coordinator) {
+            return Err(NodeError::CoordinatorDied { pid: peers.coordinator, tick });
+        }
+        if !told && hard.is_none() && port.coordinator_state()? == Some(STATE_ASSIGNING) {
+            tracing::info!("tick 0: the coordinator is assigning the guard points; waiting while it lives");
+            told = true;
+        }
+        let now = Instant::now();
+        let past = hard.is_some_and(|h| now >= h);
+        for &id in &c.missing {
+            let id = id as usize;
+            if !alive(peers.pids[id]) {
+                g.lost.push((id, format!("process {} died", peers.pids[id])));
+                expected[id] = false;
+            } else if past {
+                g.lost.push((id, format!("no control within {} ms (hung)", d.tick.as_millis())));
+                expected[id] = false;
+            }
+        }
+        if past && g.globals.is_none() {
+            return Err(NodeError::NoGlobals { waited: d.tick, tick });
+        }
+        if expected.iter().all(|e| !e) && g.globals.is_some() {
+            return Ok(g);
+        }
+    }
+}
+
+/// The whole life of the world process. Returns the summary it wrote.
+pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, NodeError> {
+    let started = Instant::now();
+    let d = opts.deadlines;
+    let fleet = model.fleet();
+    install_signal_handlers();
+    let mut port = WorldPort::new(spec)?;
+    port.announce_ready()?;
+    let report = port.wait_ready(true, Instant::now() + d.ready)?;
+    if !report.all_ready() {
+        let mut who: Vec<String> = report
+            .missing_agents
+            .iter()
+            .filter_map(|&i| fleet.agent(i as usize))
+            .map(|a| format!("agent {a}"))
+            .collect();
+        if report.coordinator_missing {
+            who.push("coordinator".into());
+        }
+        return Err(NodeError::NotReady { waited: d.ready, missing: who.join(", ") });
+    }
+    let peers = Peers {
+        fleet,
+        pids: report.agents.iter().map(|a| a.map_or(0, |l| l.pid)).collect(),
+        coordinator: report.coordinator.map_or(0, |l| l.pid),
+    };
+    let rec = |e: String| NodeError::Record(e);
+    std::fs::create_dir_all(&opts.out).map_err(|e| rec(format!("{}: {e}", opts.out.display())))?;
+    write_resolved(&opts.out, model).map_err(rec)?;
+    let mut csv = CsvLog::create(&opts.out, model.scenario.run.log_every).map_err(rec)?;
+    let mut bin = RunBinWriter::create(&opts.out, model).map_err(rec)?;
+    let init = initial_state(&model.scenario).map_err(rec)?;
+    let mut world = World::new(model, &init);
+    let mut controls = Controls::zeros(model.n_ugv(), model.n_uav());
+    let mut lat: Vec<Duration> = Vec::new();
+    let mut interrupted = false;
+    let result: Result<(), NodeError> = loop {
+        if stop_requested() {
+            interrupted = true;
+            break Ok(());
+        }
+        let frame = world.frame();
+        let tick = frame.tick;
+        let t0 = Instant::now();
+        if let Err(e) = port.publish_frame(&frame) {
+            break Err(e.into());
+        }
+        let got = match gather(&mut port, &world, tick, &peers, &d) {
+            Ok(g) => g,
+            Err(e) => break Err(e),
+        };
+        lat.push(t0.elapsed());
+        for (id, from) in &got.rogue {
+            world.metrics.rejected_controls += 1;
+            let who = fleet.agent(*id as usize).map_or_else(|| format!("id {id}"), |a| a.to_string());
+            tracing::warn!(
+                "tick {tick}: control for {who} from publisher {from:#x} rejected: not its registered publisher"
+            );
+        }
+        for (id, why) in &got.lost {
+            let Some(a) = fleet.agent(*id) else { continue };
+            tracing::warn!("tick {tick}: {a} lost: {why}");
+            world.mark_lost(a, why);
+        }
+        if !got.lost.is_empty() {
+            // iceoryx2's dead-node view: release what the dead process held.
+            match cleanup_dead_nodes(&spec.run) {
+                Ok(dead) => tracing::info!("cleaned {} dead iceoryx2 nodes", dead.len()),
+                Err(e) => tracing::warn!("dead-node cleanup: {e}"),
+            }
+        }
+        let Some(g) = got.globals else { break Err(NodeError::NoGlobals { waited: d.tick, tick }) };
+        if g.goal_generation != world.goals().generation {
+            match port.wait_goals(g.goal_generation, Instant::now() + d.tick) {
+                Ok(goals) => {
+                    let goals = goals.clone();
+                    world.set_goals(&goals);
+                }
+                Err(source) => break Err(NodeError::Goals { generation: g.goal_generation, source }),
+            }
+        }
+        for (i, v) in got.controls.iter().enumerate() {
+            let Some(a) = fleet.agent(i) else { continue };
+            let u = match v.map(|u| world.check_control(a.kind, u)) {
+                Some(Ok(u)) => u,
+                Some(Err(why)) => {
+                    world.metrics.rejected_controls += 1;
+                    tracing::warn!("tick {tick}: control of {a} rejected: {why}");
+                    V2::zeros()
+                }
+                None => V2::zeros(),
+            };
+            controls.set(a, u);
+        }
+        let target = world.target_pos();
+        let done = world.step(&g, &controls);
+        let view = TickView {
+            frame: &frame,
+            globals: &g,
+            goals: world.goals(),
+            min_sep_m: world.metrics.current_min_sep_m,
+            target,
+        };
+        if let Err(e) = csv.record(&view).and_then(|_| bin.record(&view)) {
+            break Err(rec(e));
+        }
+        if done {
+            break Ok(());
+        }
+    };
+    let _ = port.publish_stop(world.tick(), world.time());
+    note_dropped(&port, &mut world, fleet);
+    // Whatever happened, what was recorded so far is flushed and summarised.
+    csv.finish().map_err(rec)?;
+    bin.finish(world.metrics.detection.as_ref()).map_err(rec)?;
+    let mut s =
+        Summary::new(model, &world.metrics, &world.fence_gaps(), "multiprocess", started.elapsed().as_secs_f64());
+    s.processes = Some(2 + spec.n_agents() as usize);
+    s.tick_latency_us = Some(latency_stats(&mut lat));
+    s.interrupted = interrupted;
+    s.write(&opts.out).map_err(rec)?;
+    result.map(|_| s)
+}
+
+/// Every receiver that dropped samples (malformed, or from an unregistered publisher)
+/// gets a fault in the summary: the world itself, the coordinator, each agent.
+fn note_dropped(port: &WorldPort, world: &mut World, fleet: Fleet) {
+    let action = "dropped and counted; the run went on";
+    let own = port.dropped();
+    if own.total() > 0 {
+        world.note_fault("world", &format!("dropped {} samples ({})", own.total(), own.describe()), action);
+    }
+    let (agents, coordinator) = port.peer_dropped();
+    if coordinator > 0 {
+        world.note_fault("coordinator", &format!("dropped {coordinator} samples"), action);
+    }
+    for (i, &n) in agents.iter().enumerate().filter(|(_, n)| **n > 0) {
+        let who = fleet.agent(i).map_or_else(|| format!("agent {i}"), |a: AgentId| a.to_string());
+        world.note_fault(&who, &format!("dropped {n} samples"), action);
+    }
+}
