@@ -10,7 +10,7 @@
 
 use std::time::Instant;
 
-use cordon_bus::auction::{agent_port, agree_on_goals};
+use cordon_bus::auction::{agent_port, agree_on_goals, AuctionError};
 use cordon_bus::process::{wait_for_world, PeerError};
 use cordon_bus::{AgentPort, BusError, BusSpec, Deadlines, FrameMsg};
 use cordon_core::frame::{AgentId, Control, Goals, Kind};
@@ -27,8 +27,8 @@ pub enum NodeError {
     Bus { agent: AgentId, source: BusError },
     #[error("agent {agent}: {source}")]
     World { agent: AgentId, source: PeerError },
-    #[error("agent {agent}: the auction: {why}")]
-    Auction { agent: AgentId, why: String },
+    #[error("agent {agent}: {source}")]
+    Auction { agent: AgentId, source: AuctionError },
     #[error("agent {agent}: no goal in goal set {generation}")]
     NoGoal { agent: AgentId, generation: u32 },
 }
@@ -81,7 +81,7 @@ pub fn run(model: &Model, spec: &BusSpec, agent: AgentId, opts: &Options) -> Res
         // auction assignment: on frame 0 the UGVs agree on every goal before control 0
         if let Some(a) = auction.as_mut().filter(|_| goals.is_none()) {
             let g = agree_on_goals(a, model, &frame, agent.index as u32, opts.world_pid);
-            goals = Some(g.map_err(|why| NodeError::Auction { agent, why })?);
+            goals = Some(g.map_err(|source| NodeError::Auction { agent, source })?);
         }
         let globals = if me.needs_globals() {
             match port.wait_globals(tick, Instant::now() + d.world_silence) {

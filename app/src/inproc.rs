@@ -12,6 +12,8 @@ use cordon_coordinator::Coordinator;
 use cordon_core::frame::AgentId;
 use cordon_core::init::initial_state;
 use cordon_core::model::Model;
+
+use crate::error::RunError;
 use cordon_record::output::{Recorder, TickView};
 use cordon_world::{Controls, World};
 
@@ -23,7 +25,7 @@ pub fn run(
     model: &Model,
     recorders: &mut [&mut dyn Recorder],
     mut on_tick: impl FnMut(&mut World) -> bool,
-) -> Result<World, String> {
+) -> Result<World, RunError> {
     let init = initial_state(&model.scenario)?;
     let mut world = World::new(model, &init);
     let mut coordinator = Coordinator::new(model);

@@ -10,6 +10,9 @@ use cordon_bus::process::{install_signal_handlers, stop_requested};
 use cordon_bus::{remove_run, RunId, WakeStrategy};
 use cordon_core::frame::AgentId;
 use cordon_core::model::Model;
+use cordon_record::RecordError;
+
+use crate::error::LaunchError;
 use std::os::unix::process::{CommandExt, ExitStatusExt};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus};
@@ -67,13 +70,13 @@ fn signal_group(pgid: i32, sig: i32) {
 }
 
 /// Spawn the run, wait for the world, clean up. Returns the number of processes.
-pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, String> {
+pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, LaunchError> {
     install_signal_handlers();
-    std::fs::create_dir_all(&opts.out).map_err(|e| format!("{}: {e}", opts.out.display()))?;
+    std::fs::create_dir_all(&opts.out).map_err(|e| RecordError::io(&opts.out, e))?;
     // Every process reads the very same resolved scenario.
     let scenario = opts.out.join("resolved.toml");
     cordon_record::output::write_resolved(&opts.out, model)?;
-    let run = RunId::new(&opts.run_id).map_err(|e| e.to_string())?;
+    let run = RunId::new(&opts.run_id)?;
     let common = |c: &mut Command| {
         c.arg("--run-id")
             .arg(&opts.run_id)
@@ -86,16 +89,17 @@ pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, String> {
     let mut w = command(&opts.bin_dir, "cordon-world", None);
     common(&mut w);
     w.arg("--out").arg(&opts.out).args(&opts.world_args);
-    let world = w.spawn().map_err(|e| format!("spawning {}: {e}", opts.bin_dir.join("cordon-world").display()))?;
+    let spawn_err = |what: String, e: std::io::Error| LaunchError::Spawn { what, message: e.to_string() };
+    let world = w.spawn().map_err(|e| spawn_err(opts.bin_dir.join("cordon-world").display().to_string(), e))?;
     let pgid = world.id() as i32;
     procs.push(Proc { name: "world".into(), child: world });
-    let spawn_rest = |procs: &mut Vec<Proc>| -> Result<(), String> {
+    let spawn_rest = |procs: &mut Vec<Proc>| -> Result<(), LaunchError> {
         let mut c = command(&opts.bin_dir, "cordon-coordinator", Some(pgid));
         common(&mut c);
         c.arg("--world-pid").arg(pgid.to_string());
         procs.push(Proc {
             name: "coordinator".into(),
-            child: c.spawn().map_err(|e| format!("spawning the coordinator: {e}"))?,
+            child: c.spawn().map_err(|e| spawn_err("the coordinator".into(), e))?,
         });
         for agent in model.fleet().iter() {
             let mut a = command(&opts.bin_dir, "cordon-agent", Some(pgid));
@@ -105,7 +109,7 @@ pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, String> {
             if let Some((_, fault)) = opts.faults.iter().find(|(f, _)| *f == agent) {
                 a.arg("--fault").arg(fault);
             }
-            let child = a.spawn().map_err(|e| format!("spawning agent {agent}: {e}"))?;
+            let child = a.spawn().map_err(|e| spawn_err(format!("agent {agent}"), e))?;
             procs.push(Proc { name: format!("agent {agent}"), child });
         }
         Ok(())
@@ -124,7 +128,7 @@ pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, String> {
     let _ = remove_run(&run);
     let (status, deaths) = result?;
     if stop_requested() {
-        return Err(Interrupted.to_string());
+        return Err(LaunchError::Interrupted);
     }
     if status.success() {
         return Ok(n);
@@ -136,16 +140,7 @@ pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, String> {
     if !deaths.is_empty() {
         msg.push_str(&format!("; died before it: {}", deaths.join(", ")));
     }
-    Err(msg)
-}
-
-/// The message `launch` returns when SIGINT / SIGTERM stopped the run.
-pub struct Interrupted;
-
-impl std::fmt::Display for Interrupted {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("interrupted")
-    }
+    Err(LaunchError::World(msg))
 }
 
 fn describe(name: &str, s: ExitStatus) -> String {
@@ -158,7 +153,7 @@ fn describe(name: &str, s: ExitStatus) -> String {
 /// Wait for the world; reap every other child as it exits (so a killed agent is
 /// seen dead at once, not as a zombie) and remember who died abnormally. SIGINT /
 /// SIGTERM to the launcher are passed to the world, which ends the run cleanly.
-fn wait_world(procs: &mut [Proc]) -> Result<(ExitStatus, Vec<String>), String> {
+fn wait_world(procs: &mut [Proc]) -> Result<(ExitStatus, Vec<String>), LaunchError> {
     let mut deaths = Vec::new();
     let mut reaped = vec![false; procs.len()];
     let mut forwarded = false;
@@ -167,7 +162,9 @@ fn wait_world(procs: &mut [Proc]) -> Result<(ExitStatus, Vec<String>), String> {
             signal_pid(procs[0].child.id() as i32, libc::SIGTERM);
             forwarded = true;
         }
-        if let Some(s) = procs[0].child.try_wait().map_err(|e| e.to_string())? {
+        if let Some(s) =
+            procs[0].child.try_wait().map_err(|e| LaunchError::World(format!("waiting for the world: {e}")))?
+        {
             return Ok((s, deaths));
         }
         for (i, p) in procs.iter_mut().enumerate().skip(1) {

@@ -6,6 +6,7 @@
 //! and makes sure nothing is left; [`sweep`] runs many seeds in process on every core.
 //! The `cordon` binary (`main.rs`) is the command line over these.
 
+pub mod error;
 pub mod inproc;
 pub mod launch;
 pub mod sweep;

@@ -1,6 +1,7 @@
 //! Many seeds of one scenario in process, on every core (`cordon sweep`): per-seed rows
 //! and an aggregate.
 
+use crate::error::RunError;
 use crate::inproc;
 use cordon_core::model::Model;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -53,7 +54,7 @@ impl Row {
 }
 
 /// Fly one seed (the model's scenario with `run.seed` replaced).
-pub fn one(model: &Model, seed: u64) -> Result<Row, String> {
+pub fn one(model: &Model, seed: u64) -> Result<Row, RunError> {
     let mut s = model.scenario.clone();
     s.run.seed = seed;
     let m = Model::new(&s)?;
@@ -81,10 +82,15 @@ pub fn one(model: &Model, seed: u64) -> Result<Row, String> {
 
 /// Every seed of `seeds`, `jobs` threads; rows in seed order. `progress` is called
 /// after each finished seed with the number done.
-pub fn run(model: &Model, seeds: &[u64], jobs: usize, progress: &(dyn Fn(usize) + Sync)) -> Result<Vec<Row>, String> {
+pub fn run(
+    model: &Model,
+    seeds: &[u64],
+    jobs: usize,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<Vec<Row>, SweepError> {
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
-    let out: Mutex<Vec<Option<Result<Row, String>>>> = Mutex::new(vec![None; seeds.len()]);
+    let out: Mutex<Vec<Option<Result<Row, RunError>>>> = Mutex::new(vec![None; seeds.len()]);
     std::thread::scope(|sc| {
         for _ in 0..jobs.max(1) {
             sc.spawn(|| loop {
@@ -100,8 +106,23 @@ pub fn run(model: &Model, seeds: &[u64], jobs: usize, progress: &(dyn Fn(usize) 
             });
         }
     });
-    let out = out.into_inner().map_err(|_| "a sweep worker panicked".to_string())?;
-    out.into_iter().map(|r| r.unwrap_or_else(|| Err("a seed was not run".into()))).collect()
+    let out = out.into_inner().map_err(|_| SweepError::Worker)?;
+    out.into_iter()
+        .zip(seeds)
+        .map(|(r, &seed)| match r {
+            Some(r) => r.map_err(|source| SweepError::Seed { seed, source }),
+            None => Err(SweepError::Worker),
+        })
+        .collect()
+}
+
+/// Why a sweep failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SweepError {
+    #[error("seed {seed}: {source}")]
+    Seed { seed: u64, source: RunError },
+    #[error("a sweep worker panicked")]
+    Worker,
 }
 
 /// Quantile q of finite values (linear interpolation); NaN when there are none.

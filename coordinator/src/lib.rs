@@ -8,7 +8,7 @@
 
 pub mod node;
 
-use cordon_core::assignment::{self, Assignment};
+use cordon_core::assignment::{self, AssignError, Assignment};
 use cordon_core::frame::{Frame, Globals, Goals};
 use cordon_core::model::Model;
 use cordon_core::navigation::{global_log_beta, phi, ugv_terms};
@@ -43,7 +43,7 @@ impl Coordinator {
 
     /// Assign guard points from the initial frame (paper III-B): rows are guard points,
     /// columns UGVs; a spare's goal is its own initial position (DESIGN 2.5).
-    pub fn assign(&mut self, frame0: &Frame) -> Result<&Goals, String> {
+    pub fn assign(&mut self, frame0: &Frame) -> Result<&Goals, AssignError> {
         let ugv: Vec<V2> = frame0.ugvs.iter().map(|v| v.pos).collect();
         let cost = assignment::distance_matrix(&self.model.partition.guard_points, &ugv);
         let a = self.solve(&cost)?;
@@ -54,10 +54,10 @@ impl Coordinator {
     /// (`ugv.assignment = "auction"`, multi-process): `vehicle_of_point[p]` is the UGV
     /// holding guard point p. Checked to be a matching, then installed exactly as
     /// [`Coordinator::assign`] installs its own (same goals, same generation).
-    pub fn adopt(&mut self, frame0: &Frame, vehicle_of_point: Vec<usize>) -> Result<&Goals, String> {
+    pub fn adopt(&mut self, frame0: &Frame, vehicle_of_point: Vec<usize>) -> Result<&Goals, AssignError> {
         let ugv: Vec<V2> = frame0.ugvs.iter().map(|v| v.pos).collect();
         let cost = assignment::distance_matrix(&self.model.partition.guard_points, &ugv);
-        let a = assignment::evaluate(&cost, vehicle_of_point).map_err(|e| format!("the agents' auction: {e}"))?;
+        let a = assignment::evaluate(&cost, vehicle_of_point)?;
         Ok(self.install(ugv, a))
     }
 
@@ -74,17 +74,15 @@ impl Coordinator {
         &self.goals
     }
 
-    fn solve(&self, cost: &[Vec<f64>]) -> Result<Assignment, String> {
-        let a = match self.model.scenario.ugv.assignment {
+    fn solve(&self, cost: &[Vec<f64>]) -> Result<Assignment, AssignError> {
+        match self.model.scenario.ugv.assignment {
             AssignmentKind::Hungarian => assignment::hungarian(cost),
             AssignmentKind::Bottleneck => assignment::bottleneck(cost),
             AssignmentKind::Greedy => assignment::greedy(cost),
-            // The same rounds the UGV agents run over shared memory (runner procs/auction.rs),
+            // The same rounds the UGV agents run over shared memory (bus/src/auction/),
             // here all in one process: identical goals in both modes.
             AssignmentKind::Auction => cordon_core::auction::auction(cost),
         }
-        .map_err(|e| e.to_string())?;
-        Ok(a)
     }
 
     /// A UGV was lost (its frame entry says not alive): re-run the assignment over the

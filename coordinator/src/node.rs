@@ -9,9 +9,10 @@
 //! ```
 //! The step is [`crate::Coordinator::step`], the very function the in-process runner calls.
 
-use cordon_bus::auction::{observer_port, relay};
+use cordon_bus::auction::{observer_port, relay, AuctionError};
 use cordon_bus::process::{wait_for_world, PeerError};
 use cordon_bus::{BusError, BusSpec, CoordinatorPort, Deadlines, FrameMsg};
+use cordon_core::assignment::AssignError;
 use cordon_core::model::Model;
 
 use crate::Coordinator;
@@ -23,8 +24,10 @@ pub enum NodeError {
     Bus(#[from] BusError),
     #[error("coordinator: {0}")]
     World(#[from] PeerError),
-    #[error("coordinator: {0}")]
-    Assignment(String),
+    #[error("coordinator: the assignment: {0}")]
+    Assignment(#[from] AssignError),
+    #[error("coordinator: the UGV agents' auction: {0}")]
+    Auction(#[from] AuctionError),
 }
 
 /// Runs until the world's stop frame. `world_pid`: exit as soon as the world is gone.
@@ -47,10 +50,10 @@ pub fn run(model: &Model, spec: &BusSpec, world_pid: Option<u32>) -> Result<(), 
             match auction.as_mut() {
                 // auction: relay what the UGV agents agreed on, assign nothing here
                 Some(a) => {
-                    let of_point = relay(a, model, world_pid).map_err(NodeError::Assignment)?;
-                    c.adopt(&frame, of_point).map_err(NodeError::Assignment)?
+                    let of_point = relay(a, model, world_pid)?;
+                    c.adopt(&frame, of_point)?
                 }
-                None => c.assign(&frame).map_err(NodeError::Assignment)?,
+                None => c.assign(&frame)?,
             };
             port.announce_ready()?;
         }

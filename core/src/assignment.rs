@@ -8,29 +8,20 @@ use ordered_float::OrderedFloat;
 use pathfinding::prelude::{kuhn_munkres_min, Matrix};
 
 /// Why an assignment could not be computed.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AssignError {
     /// More points than vehicles: the fence would have a gap.
+    #[error("{points} guard points but only {vehicles} vehicles")]
     TooFewVehicles { points: usize, vehicles: usize },
     /// A cost was NaN or infinite.
+    #[error("non-finite cost at ({row}, {col})")]
     NonFiniteCost { row: usize, col: usize },
     /// A matching that is not one distinct vehicle per point.
+    #[error("not an assignment: {detail}")]
     NotAMatching { detail: String },
     /// The auction rejected a round or did not end (see [`crate::auction`]).
+    #[error(transparent)]
     Auction(crate::auction::RoundError),
-}
-
-impl std::fmt::Display for AssignError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            AssignError::TooFewVehicles { points, vehicles } => {
-                write!(f, "{points} guard points but only {vehicles} vehicles")
-            }
-            AssignError::NonFiniteCost { row, col } => write!(f, "non-finite cost at ({row}, {col})"),
-            AssignError::NotAMatching { detail } => write!(f, "not an assignment: {detail}"),
-            AssignError::Auction(e) => e.fmt(f),
-        }
-    }
 }
 
 /// The result: `vehicle_of_point[p]` is the vehicle assigned to point p.

@@ -331,6 +331,8 @@ impl std::fmt::Display for RoundError {
     }
 }
 
+impl std::error::Error for RoundError {}
+
 /// The bid of `bidder` whose costs are `costs_row` at `prices` (the prices after the
 /// previous round): the object `j*` of best value `v_j = -cost_j - price_j`, offered at
 /// `price_j* + (v_j* - v_second) + eps` — the price at which `j*` is exactly as good as

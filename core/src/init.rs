@@ -51,8 +51,19 @@ fn place(n: usize, min_sep: f64, rng: &mut Rng, mut draw: impl FnMut(&mut Rng) -
     Some(pts)
 }
 
+/// Why the initial state cannot be drawn (the scenario's room checks make it rare).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum InitError {
+    #[error("ugv.init_radius: could not place the UGVs farther apart than ugv.sensing_zone")]
+    Ugvs,
+    #[error("uav.init_x: could not place the UAVs farther apart than uav.sensing_zone")]
+    Uavs,
+    #[error(transparent)]
+    Partition(#[from] crate::partition::PartitionError),
+}
+
 /// Draw the initial state of `s` (pure function of the scenario and its seed).
-pub fn initial_state(s: &Scenario) -> Result<InitialState, String> {
+pub fn initial_state(s: &Scenario) -> Result<InitialState, InitError> {
     let seed = s.run.seed;
     let mut rg = Rng::new(seed, Stream::UgvInit, 0);
     let r0 = s.ugv.init_radius;
@@ -62,13 +73,13 @@ pub fn initial_state(s: &Scenario) -> Result<InitialState, String> {
         let th = r.range(0.0, std::f64::consts::TAU);
         V2::new(rad * th.cos(), rad * th.sin())
     })
-    .ok_or("ugv.init_radius: could not place the UGVs farther apart than ugv.sensing_zone")?;
+    .ok_or(InitError::Ugvs)?;
     let mut ra = Rng::new(seed, Stream::UavInit, 0);
     let (bx, by) = (s.uav.init_x, s.uav.init_y);
     let uav_pos = place(s.uav.count as usize, s.uav.sensing_zone, &mut ra, |r| {
         V2::new(r.range(bx[0], bx[1]), r.range(by[0], by[1]))
     })
-    .ok_or("uav.init_x: could not place the UAVs farther apart than uav.sensing_zone")?;
+    .ok_or(InitError::Uavs)?;
     let v = s.uav.init_speed;
     let uav_vel = (0..s.uav.count).map(|_| V2::new(ra.range(-v, v), ra.range(-v, v))).collect();
     let mut rt = Rng::new(seed, Stream::Target, 0);

@@ -5,7 +5,7 @@
 use crate::collision::Shell;
 use crate::flocking::{FlockParams, Formation};
 use crate::navigation::{NavMode, NavParams};
-use crate::partition::Partition;
+use crate::partition::{Partition, PartitionError};
 use crate::scenario::{Nav, Scenario};
 use crate::switching::Switching;
 use crate::target::TargetParams;
@@ -24,7 +24,7 @@ pub struct Model {
 }
 
 impl Model {
-    pub fn new(s: &Scenario) -> Result<Self, String> {
+    pub fn new(s: &Scenario) -> Result<Self, PartitionError> {
         let partition = s.partition()?;
         let switching = Switching::new(&partition, s.uav.turn_margin, s.ugv.go_threshold);
         let g = &s.ugv;

@@ -27,7 +27,8 @@ pub struct Partition {
 }
 
 /// Why a layout cannot be built.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
 pub struct PartitionError(pub String);
 
 /// Most guard points a partition may have; [`Partition::new`] refuses more before it

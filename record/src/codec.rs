@@ -6,6 +6,8 @@
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
+use crate::error::RecordError;
+
 /// Largest number of bytes one decoded record may claim (strings, vectors): garbage
 /// that passes the magic bytes can never make the reader allocate more than this.
 const LIMIT: usize = 256 << 20;
@@ -15,8 +17,9 @@ fn config() -> impl bincode::config::Config {
 }
 
 /// Encode `value` and append its bytes to `out`.
-pub fn encode_into<T: Serialize>(value: &T, out: &mut Vec<u8>) -> Result<(), String> {
-    let bytes = bincode::serde::encode_to_vec(value, config()).map_err(|e| format!("encoding a record: {e}"))?;
+pub fn encode_into<T: Serialize>(value: &T, out: &mut Vec<u8>) -> Result<(), RecordError> {
+    let bytes = bincode::serde::encode_to_vec(value, config())
+        .map_err(|e| RecordError::Encode { what: "a run.bin record".into(), why: e.to_string() })?;
     out.extend_from_slice(&bytes);
     Ok(())
 }

@@ -3,6 +3,7 @@
 //! `Goals` reconstructed bit for bit: with `every` equal to the run's `log_every`
 //! (the default) the files are byte-for-byte those the run wrote.
 
+use crate::error::RecordError;
 use crate::output::CsvLog;
 use crate::runbin::{read_run, Run, RUN_BIN};
 use std::path::{Path, PathBuf};
@@ -19,7 +20,7 @@ pub struct Exported {
 /// Read `run_dir/run.bin` and write `out_dir/mission.csv` and `out_dir/agents.csv`,
 /// one row set every `every` ticks (default: the run's `run.log_every`).
 /// `out_dir` is created if needed; existing CSVs there are replaced.
-pub fn export_csv(run_dir: &Path, every: Option<u64>, out_dir: &Path) -> Result<Exported, String> {
+pub fn export_csv(run_dir: &Path, every: Option<u64>, out_dir: &Path) -> Result<Exported, RecordError> {
     let run = read_run(&run_dir.join(RUN_BIN))?;
     let every = every.unwrap_or(run.header.log_every);
     let files = export_csv_run(&run, every, out_dir)?;
@@ -27,11 +28,11 @@ pub fn export_csv(run_dir: &Path, every: Option<u64>, out_dir: &Path) -> Result<
 }
 
 /// [`export_csv`] of a run already read.
-pub fn export_csv_run(run: &Run, every: u64, out_dir: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn export_csv_run(run: &Run, every: u64, out_dir: &Path) -> Result<Vec<PathBuf>, RecordError> {
     if every == 0 {
-        return Err("--every must be at least 1 tick".into());
+        return Err(RecordError::Invalid("--every must be at least 1 tick".into()));
     }
-    std::fs::create_dir_all(out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
+    std::fs::create_dir_all(out_dir).map_err(|e| RecordError::io(out_dir, e))?;
     let mut log = CsvLog::create(out_dir, every)?;
     for k in &run.ticks {
         log.rows(&k.frame, &k.globals, run.goals_of(k), k.min_sep_m)?;

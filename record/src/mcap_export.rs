@@ -17,6 +17,7 @@
 
 use crate::csv_export::Exported;
 use crate::detection::detection;
+use crate::error::RecordError;
 use crate::runbin::{read_run, Run, Tick, RUN_BIN};
 use cordon_core::frame::Kind;
 use cordon_core::model::Model;
@@ -59,7 +60,7 @@ const MISSION_SCHEMA: &str = r#"{
 }"#;
 
 /// Read `run_dir/run.bin` and write the MCAP file `out_file` (replaced if it exists).
-pub fn export_mcap(run_dir: &Path, out_file: &Path) -> Result<Exported, String> {
+pub fn export_mcap(run_dir: &Path, out_file: &Path) -> Result<Exported, RecordError> {
     let run = read_run(&run_dir.join(RUN_BIN))?;
     let model = run.model()?;
     export_mcap_run(&run, &model, out_file)?;
@@ -244,13 +245,11 @@ fn phase_message(p: Phase) -> String {
     }
 }
 
-fn fox(e: foxglove::FoxgloveError) -> String {
-    format!("writing the MCAP file: {e}")
-}
-
 /// [`export_mcap`] of a run already read, with its model.
-pub fn export_mcap_run(run: &Run, model: &Model, out_file: &Path) -> Result<(), String> {
-    let io = |e: std::io::Error| format!("{}: {e}", out_file.display());
+pub fn export_mcap_run(run: &Run, model: &Model, out_file: &Path) -> Result<(), RecordError> {
+    let io = |e: std::io::Error| RecordError::io(out_file, e);
+    let fox =
+        |e: foxglove::FoxgloveError| RecordError::Encode { what: out_file.display().to_string(), why: e.to_string() };
     if let Some(dir) = out_file.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io)?;
     }

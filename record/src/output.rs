@@ -5,7 +5,9 @@
 use cordon_core::frame::{Frame, Globals, Goals, Kind};
 use cordon_core::metrics::{Fault, Metrics};
 use cordon_core::model::Model;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+
+use crate::error::RecordError;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -28,7 +30,7 @@ pub struct TickView<'a> {
 
 /// Something that keeps ticks as the run goes (CSV log, run.bin).
 pub trait Recorder {
-    fn record(&mut self, v: &TickView) -> Result<(), String>;
+    fn record(&mut self, v: &TickView) -> Result<(), RecordError>;
 }
 
 /// Writes `mission.csv` and `agents.csv` as the run goes.
@@ -38,12 +40,12 @@ pub struct CsvLog {
     every: u64,
 }
 
-fn io(path: &Path, e: std::io::Error) -> String {
-    format!("{}: {e}", path.display())
+fn io(path: &Path, e: std::io::Error) -> RecordError {
+    RecordError::io(path, e)
 }
 
 impl CsvLog {
-    pub fn create(dir: &Path, every: u64) -> Result<Self, String> {
+    pub fn create(dir: &Path, every: u64) -> Result<Self, RecordError> {
         let mp = dir.join("mission.csv");
         let ap = dir.join("agents.csv");
         let mut mission = BufWriter::new(File::create(&mp).map_err(|e| io(&mp, e))?);
@@ -54,11 +56,11 @@ impl CsvLog {
     }
 
     /// Rows of tick t (only every `log_every`-th tick): frame(t), globals(t), the goals.
-    pub fn rows(&mut self, f: &Frame, g: &Globals, goals: &Goals, min_sep: f64) -> Result<(), String> {
+    pub fn rows(&mut self, f: &Frame, g: &Globals, goals: &Goals, min_sep: f64) -> Result<(), RecordError> {
         if !f.tick.is_multiple_of(self.every) {
             return Ok(());
         }
-        let e = |e: std::io::Error| format!("writing the CSV log: {e}");
+        let e = |e: std::io::Error| io(Path::new("the CSV log"), e);
         writeln!(
             self.mission,
             "{},{},{},{},{},{},{},{}",
@@ -88,19 +90,19 @@ impl CsvLog {
         Ok(())
     }
 
-    pub fn finish(&mut self) -> Result<(), String> {
-        self.mission.flush().map_err(|e| format!("mission.csv: {e}"))?;
-        self.agents.flush().map_err(|e| format!("agents.csv: {e}"))
+    pub fn finish(&mut self) -> Result<(), RecordError> {
+        self.mission.flush().map_err(|e| io(Path::new("mission.csv"), e))?;
+        self.agents.flush().map_err(|e| io(Path::new("agents.csv"), e))
     }
 }
 
 impl Recorder for CsvLog {
-    fn record(&mut self, v: &TickView) -> Result<(), String> {
+    fn record(&mut self, v: &TickView) -> Result<(), RecordError> {
         self.rows(v.frame, v.globals, v.goals, v.min_sep_m)
     }
 }
 
-#[derive(Debug, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TargetSummary {
     pub motion: String,
     pub detected: bool,
@@ -112,7 +114,7 @@ pub struct TargetSummary {
     pub column: Option<usize>,
 }
 
-#[derive(Debug, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Latency {
     pub p50: f64,
     pub p99: f64,
@@ -120,7 +122,7 @@ pub struct Latency {
 }
 
 /// `summary.json` (DESIGN 5).
-#[derive(Debug, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     pub scenario: String,
     pub seed: u64,
@@ -204,23 +206,32 @@ impl Summary {
         }
     }
 
-    pub fn write(&self, dir: &Path) -> Result<PathBuf, String> {
+    /// Read `dir/summary.json` back.
+    pub fn read(dir: &Path) -> Result<Self, RecordError> {
         let p = dir.join("summary.json");
-        let text = serde_json::to_string_pretty(self).map_err(|e| format!("summary.json: {e}"))?;
+        let text = std::fs::read_to_string(&p).map_err(|e| io(&p, e))?;
+        serde_json::from_str(&text)
+            .map_err(|e| RecordError::RunBin { file: p.display().to_string(), why: e.to_string() })
+    }
+
+    pub fn write(&self, dir: &Path) -> Result<PathBuf, RecordError> {
+        let p = dir.join("summary.json");
+        let text = serde_json::to_string_pretty(self)
+            .map_err(|e| RecordError::Encode { what: "summary.json".into(), why: e.to_string() })?;
         write_atomic(&p, text.as_bytes())?;
         Ok(p)
     }
 }
 
 /// Write a file through a temporary sibling and a rename: never a half-written file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
     let tmp = path.with_extension("tmp");
     std::fs::write(&tmp, bytes).map_err(|e| io(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| io(path, e))
 }
 
 /// `resolved.toml`: the complete effective scenario.
-pub fn write_resolved(dir: &Path, model: &Model) -> Result<(), String> {
+pub fn write_resolved(dir: &Path, model: &Model) -> Result<(), RecordError> {
     write_atomic(&dir.join("resolved.toml"), model.scenario.to_toml().as_bytes())
 }
 

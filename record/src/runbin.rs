@@ -22,6 +22,7 @@
 //! few dozen ticks; the reader still returns the whole ticks before them.
 
 use crate::codec;
+use crate::error::RecordError;
 use crate::output::{Recorder, TickView};
 use cordon_core::frame::{Frame, Globals, Goals};
 use cordon_core::metrics::Detection;
@@ -125,10 +126,10 @@ pub struct Run {
 
 impl Run {
     /// The model rebuilt from the header's scenario TOML.
-    pub fn model(&self) -> Result<Model, String> {
+    pub fn model(&self) -> Result<Model, RecordError> {
         let s = cordon_core::scenario::parse(&self.header.scenario_toml, RUN_BIN, &self.header.name, &[])
-            .map_err(|e| e.to_string())?;
-        Model::new(&s)
+            .map_err(|e| RecordError::Scenario(e.to_string()))?;
+        Model::new(&s).map_err(|e| RecordError::Scenario(e.to_string()))
     }
 
     /// The goals in force on a tick.
@@ -151,13 +152,13 @@ pub struct RunBinWriter {
 
 impl RunBinWriter {
     /// Create `dir/run.bin` and write its header.
-    pub fn create(dir: &Path, model: &Model) -> Result<Self, String> {
+    pub fn create(dir: &Path, model: &Model) -> Result<Self, RecordError> {
         Self::create_at(&dir.join(RUN_BIN), model)
     }
 
     /// Create the file at `path` and write its header.
-    pub fn create_at(path: &Path, model: &Model) -> Result<Self, String> {
-        let file = File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    pub fn create_at(path: &Path, model: &Model) -> Result<Self, RecordError> {
+        let file = File::create(path).map_err(|e| RecordError::io(path, e))?;
         let s = &model.scenario;
         let header = WireHeader {
             scenario_toml: s.to_toml(),
@@ -192,17 +193,19 @@ impl RunBinWriter {
         &self.path
     }
 
-    fn io(&self, e: std::io::Error) -> String {
-        format!("{}: {e}", self.path.display())
+    fn io(&self, e: std::io::Error) -> RecordError {
+        RecordError::io(&self.path, e)
     }
 
-    fn write_record<T: Serialize>(&mut self, value: &T) -> Result<(), String> {
+    fn write_record<T: Serialize>(&mut self, value: &T) -> Result<(), RecordError> {
         self.buf.clear();
         codec::encode_into(value, &mut self.buf)?;
-        let n = u32::try_from(self.buf.len())
-            .ok()
-            .filter(|&n| (n as usize) <= MAX_RECORD)
-            .ok_or_else(|| format!("{}: a record of {} bytes is too long", self.path.display(), self.buf.len()))?;
+        let n = u32::try_from(self.buf.len()).ok().filter(|&n| (n as usize) <= MAX_RECORD).ok_or_else(|| {
+            RecordError::Encode {
+                what: self.path.display().to_string(),
+                why: format!("a record of {} bytes is too long", self.buf.len()),
+            }
+        })?;
         self.out.write_all(&n.to_le_bytes()).map_err(|e| self.io(e))?;
         let buf = std::mem::take(&mut self.buf);
         let r = self.out.write_all(&buf).map_err(|e| self.io(e));
@@ -212,9 +215,9 @@ impl RunBinWriter {
 
     /// Write the end record (with the world's detection, `world.metrics.detection`)
     /// and flush. Later calls and later ticks are errors.
-    pub fn finish(&mut self, detection: Option<&Detection>) -> Result<(), String> {
+    pub fn finish(&mut self, detection: Option<&Detection>) -> Result<(), RecordError> {
         if self.finished {
-            return Err(format!("{}: already finished", self.path.display()));
+            return Err(RecordError::Invalid(format!("{}: already finished", self.path.display())));
         }
         self.write_record(&Record::End(End { ticks: self.ticks, detection: detection.cloned() }))?;
         self.finished = true;
@@ -223,13 +226,13 @@ impl RunBinWriter {
 }
 
 impl Recorder for RunBinWriter {
-    fn record(&mut self, v: &TickView) -> Result<(), String> {
+    fn record(&mut self, v: &TickView) -> Result<(), RecordError> {
         if self.finished {
-            return Err(format!("{}: a tick after finish()", self.path.display()));
+            return Err(RecordError::Invalid(format!("{}: a tick after finish()", self.path.display())));
         }
         let f = v.frame;
         if f.ugvs.len() != self.n_ugv || f.uavs.len() != self.n_uav {
-            return Err(format!(
+            return Err(RecordError::Invalid(format!(
                 "{}: tick {} has {} UGVs and {} UAVs, the header says {} and {}",
                 self.path.display(),
                 f.tick,
@@ -237,7 +240,7 @@ impl Recorder for RunBinWriter {
                 f.uavs.len(),
                 self.n_ugv,
                 self.n_uav
-            ));
+            )));
         }
         let goals = if self.last_goals.as_ref() != Some(v.goals) {
             self.last_goals = Some(v.goals.clone());
@@ -255,8 +258,8 @@ impl Recorder for RunBinWriter {
 
 /// Read a run.bin. A file cut mid-way (or never finished) gives every whole tick and a
 /// message in [`Run::truncated`]; a file that is not a run.bin is an error.
-pub fn read_run(path: &Path) -> Result<Run, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+pub fn read_run(path: &Path) -> Result<Run, RecordError> {
+    let bytes = std::fs::read(path).map_err(|e| RecordError::io(path, e))?;
     parse_run(&bytes, &path.display().to_string())
 }
 
@@ -277,25 +280,24 @@ fn next_record<'a>(bytes: &'a [u8], pos: &mut usize) -> Result<&'a [u8], usize> 
 }
 
 /// [`read_run`] on bytes already in memory; `name` is used in messages.
-pub fn parse_run(bytes: &[u8], name: &str) -> Result<Run, String> {
+pub fn parse_run(bytes: &[u8], name: &str) -> Result<Run, RecordError> {
+    let bad = |why: String| RecordError::RunBin { file: name.to_string(), why };
     if bytes.is_empty() {
-        return Err(format!("{name}: empty file, not a cordon run.bin"));
+        return Err(bad("empty file, not a cordon run.bin".into()));
     }
     if bytes.len() < MAGIC.len() || bytes[..MAGIC.len()] != MAGIC {
-        return Err(format!("{name}: not a cordon run.bin (its first bytes are not {:?})", "CORDONRB"));
+        return Err(bad(format!("not a cordon run.bin (its first bytes are not {:?})", "CORDONRB")));
     }
     let Some(vb) = bytes.get(8..12) else {
-        return Err(format!("{name}: run.bin cut inside its header (format version missing)"));
+        return Err(bad("run.bin cut inside its header (format version missing)".into()));
     };
     let version = u32::from_le_bytes([vb[0], vb[1], vb[2], vb[3]]);
     if version != FORMAT_VERSION {
-        return Err(format!(
-            "{name}: run.bin format version {version}, this build reads version {FORMAT_VERSION} only"
-        ));
+        return Err(bad(format!("run.bin format version {version}, this build reads version {FORMAT_VERSION} only")));
     }
     let mut pos = 12;
-    let hb = next_record(bytes, &mut pos).map_err(|_| format!("{name}: run.bin cut inside its header"))?;
-    let h: WireHeader = codec::decode(hb).map_err(|e| format!("{name}: run.bin header is corrupt: {e}"))?;
+    let hb = next_record(bytes, &mut pos).map_err(|_| bad("run.bin cut inside its header".into()))?;
+    let h: WireHeader = codec::decode(hb).map_err(|e| bad(format!("run.bin header is corrupt: {e}")))?;
     let header = Header {
         version,
         scenario_toml: h.scenario_toml,

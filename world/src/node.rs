@@ -20,11 +20,11 @@ use cordon_bus::process::{alive, install_signal_handlers, stop_requested};
 use cordon_bus::wire::STATE_ASSIGNING;
 use cordon_bus::{cleanup_dead_nodes, BusError, BusSpec, Deadlines, WorldPort};
 use cordon_core::frame::{AgentId, Fleet, Globals};
-use cordon_core::init::initial_state;
+use cordon_core::init::{initial_state, InitError};
 use cordon_core::model::Model;
 use cordon_core::V2;
 use cordon_record::output::{write_resolved, CsvLog, Latency, Recorder, Summary, TickView};
-use cordon_record::RunBinWriter;
+use cordon_record::{RecordError, RunBinWriter};
 
 use crate::{Controls, World};
 
@@ -42,7 +42,11 @@ pub enum NodeError {
     #[error("world: goals of generation {generation}: {source}")]
     Goals { generation: u32, source: BusError },
     #[error("world: {0}")]
-    Record(String),
+    Record(#[from] RecordError),
+    #[error("world: {0}")]
+    Init(#[from] InitError),
+    #[error("world: {}: {message}", .dir.display())]
+    Dir { dir: PathBuf, message: String },
 }
 
 /// Options of the world process.
@@ -162,12 +166,11 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
         pids: report.agents.iter().map(|a| a.map_or(0, |l| l.pid)).collect(),
         coordinator: report.coordinator.map_or(0, |l| l.pid),
     };
-    let rec = |e: String| NodeError::Record(e);
-    std::fs::create_dir_all(&opts.out).map_err(|e| rec(format!("{}: {e}", opts.out.display())))?;
-    write_resolved(&opts.out, model).map_err(rec)?;
-    let mut csv = CsvLog::create(&opts.out, model.scenario.run.log_every).map_err(rec)?;
-    let mut bin = RunBinWriter::create(&opts.out, model).map_err(rec)?;
-    let init = initial_state(&model.scenario).map_err(rec)?;
+    std::fs::create_dir_all(&opts.out).map_err(|e| NodeError::Dir { dir: opts.out.clone(), message: e.to_string() })?;
+    write_resolved(&opts.out, model)?;
+    let mut csv = CsvLog::create(&opts.out, model.scenario.run.log_every)?;
+    let mut bin = RunBinWriter::create(&opts.out, model)?;
+    let init = initial_state(&model.scenario)?;
     let mut world = World::new(model, &init);
     let mut controls = Controls::zeros(model.n_ugv(), model.n_uav());
     let mut lat: Vec<Duration> = Vec::new();
@@ -240,7 +243,7 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
             target,
         };
         if let Err(e) = csv.record(&view).and_then(|_| bin.record(&view)) {
-            break Err(rec(e));
+            break Err(e.into());
         }
         if done {
             break Ok(());
@@ -249,14 +252,14 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
     let _ = port.publish_stop(world.tick(), world.time());
     note_dropped(&port, &mut world, fleet);
     // Whatever happened, what was recorded so far is flushed and summarised.
-    csv.finish().map_err(rec)?;
-    bin.finish(world.metrics.detection.as_ref()).map_err(rec)?;
+    csv.finish()?;
+    bin.finish(world.metrics.detection.as_ref())?;
     let mut s =
         Summary::new(model, &world.metrics, &world.fence_gaps(), "multiprocess", started.elapsed().as_secs_f64());
     s.processes = Some(2 + spec.n_agents() as usize);
     s.tick_latency_us = Some(latency_stats(&mut lat));
     s.interrupted = interrupted;
-    s.write(&opts.out).map_err(rec)?;
+    s.write(&opts.out)?;
     result.map(|_| s)
 }
 

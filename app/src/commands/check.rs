@@ -7,7 +7,8 @@ use std::path::Path;
 pub fn check(path: &Path, seed: Option<u64>, set: &[String], resolved: Option<&Path>) -> Result<(), Exit> {
     let m = model(path, seed, set.to_vec())?;
     if let Some(r) = resolved {
-        cordon_record::output::write_atomic(r, m.scenario.to_toml().as_bytes()).map_err(Exit::Run)?;
+        cordon_record::output::write_atomic(r, m.scenario.to_toml().as_bytes())
+            .map_err(|e| Exit::Run(e.to_string()))?;
     }
     let s = &m.scenario;
     let p = &m.partition;

@@ -14,7 +14,7 @@ pub fn plot(dir: &Path) -> Result<(), Exit> {
     if !dir.join("run.bin").exists() {
         return Err(Exit::Input(format!("{}: no run.bin here (not a run directory?)", dir.display())));
     }
-    let files = cordon_record::plot_run(dir).map_err(Exit::Run)?;
+    let files = cordon_record::plot_run(dir).map_err(|e| Exit::Run(e.to_string()))?;
     for f in files {
         println!("{}", f.display());
     }
@@ -36,7 +36,7 @@ pub fn export(dir: &Path, format: ExportFormat, every: Option<u64>, out: Option<
         }
         ExportFormat::Mcap => cordon_record::export_mcap(dir, &out.unwrap_or_else(|| dir.join("run.mcap"))),
     }
-    .map_err(Exit::Run)?;
+    .map_err(|e| Exit::Run(e.to_string()))?;
     if let Some(t) = &done.truncated {
         eprintln!("warning: {t}");
     }

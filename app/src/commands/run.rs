@@ -2,6 +2,7 @@
 //! and vehicle (the default), writing the run directory.
 
 use super::{model, progress_bar};
+use cordon::error::LaunchError;
 use cordon::{inproc, launch};
 use cordon_bus::process::Exit;
 use cordon_core::model::Model;
@@ -27,9 +28,9 @@ pub fn run(
         return run_multiprocess(&model, &dir, strategy, faults, world_args);
     }
     std::fs::create_dir_all(&dir).map_err(|e| Exit::Run(format!("{}: {e}", dir.display())))?;
-    write_resolved(&dir, &model).map_err(Exit::Run)?;
-    let mut log = CsvLog::create(&dir, s.run.log_every).map_err(Exit::Run)?;
-    let mut bin = cordon_record::RunBinWriter::create(&dir, &model).map_err(Exit::Run)?;
+    write_resolved(&dir, &model).map_err(|e| Exit::Run(e.to_string()))?;
+    let mut log = CsvLog::create(&dir, s.run.log_every).map_err(|e| Exit::Run(e.to_string()))?;
+    let mut bin = cordon_record::RunBinWriter::create(&dir, &model).map_err(|e| Exit::Run(e.to_string()))?;
     let start = Instant::now();
     let max_ticks = (s.run.max_time / s.run.dt).ceil() as u64;
     let pb = progress_bar(max_ticks, &format!("{}-s{}", s.run.name, s.run.seed));
@@ -40,15 +41,15 @@ pub fn run(
         }
         !cordon_bus::process::stop_requested()
     })
-    .map_err(Exit::Run)?;
+    .map_err(|e| Exit::Run(e.to_string()))?;
     let interrupted = cordon_bus::process::stop_requested();
     pb.finish_and_clear();
-    log.finish().map_err(Exit::Run)?;
-    bin.finish(world.metrics.detection.as_ref()).map_err(Exit::Run)?;
+    log.finish().map_err(|e| Exit::Run(e.to_string()))?;
+    bin.finish(world.metrics.detection.as_ref()).map_err(|e| Exit::Run(e.to_string()))?;
     let mut summary =
         Summary::new(&model, &world.metrics, &world.fence_gaps(), "inproc", start.elapsed().as_secs_f64());
     summary.interrupted = interrupted;
-    summary.write(&dir).map_err(Exit::Run)?;
+    summary.write(&dir).map_err(|e| Exit::Run(e.to_string()))?;
     figures(&dir);
     println!("{}", one_line(&summary, &dir));
     if interrupted {
@@ -97,29 +98,26 @@ pub fn run_multiprocess(
         faults: faults.iter().filter_map(|z| parse_fault(z)).collect(),
         world_args,
     };
-    if let Err(e) = launch::launch(model, &opts) {
-        if e == launch::Interrupted.to_string() {
-            return Err(Exit::Interrupted);
-        }
-        return Err(Exit::Run(e));
+    match launch::launch(model, &opts) {
+        Ok(_) => {}
+        Err(LaunchError::Interrupted) => return Err(Exit::Interrupted),
+        Err(e) => return Err(Exit::Run(e.to_string())),
     }
     figures(dir);
-    let text =
-        std::fs::read_to_string(dir.join("summary.json")).map_err(|e| Exit::Run(format!("summary.json: {e}")))?;
-    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| Exit::Run(format!("summary.json: {e}")))?;
+    let s = Summary::read(dir).map_err(|e| Exit::Run(e.to_string()))?;
+    let lat = s.tick_latency_us.as_ref();
     println!(
         "{}-s{}: {} processes, tick latency p50 {:.0} us p99 {:.0} us; go {}, {} columns swept, target {}; wrote {}",
         model.scenario.run.name,
         model.scenario.run.seed,
-        v["processes"],
-        v["tick_latency_us"]["p50"].as_f64().unwrap_or(f64::NAN),
-        v["tick_latency_us"]["p99"].as_f64().unwrap_or(f64::NAN),
-        opt(v["go_time_s"].as_f64()),
-        v["columns_swept"],
-        if v["target"]["detected"].as_bool() == Some(true) {
-            format!("found by {}", v["target"]["by"].as_str().unwrap_or("?"))
-        } else {
-            "not found".into()
+        s.processes.unwrap_or(0),
+        lat.map_or(f64::NAN, |l| l.p50),
+        lat.map_or(f64::NAN, |l| l.p99),
+        opt(s.go_time_s),
+        s.columns_swept,
+        match &s.target.by {
+            Some(by) if s.target.detected => format!("found by {by}"),
+            _ => "not found".into(),
         },
         dir.display()
     );

@@ -21,7 +21,7 @@ pub fn sweep(
     std::fs::create_dir_all(&dir).map_err(|e| Exit::Run(format!("{}: {e}", dir.display())))?;
     let pb = progress_bar(seeds.len() as u64, "seeds");
     let start = Instant::now();
-    let rows = sw::run(&m, &seeds, jobs, &|n| pb.set_position(n as u64)).map_err(Exit::Run)?;
+    let rows = sw::run(&m, &seeds, jobs, &|n| pb.set_position(n as u64)).map_err(|e| Exit::Run(e.to_string()))?;
     pb.finish_and_clear();
     let mut csv = String::from(sw::CSV_HEADER);
     csv.push('\n');
@@ -29,10 +29,12 @@ pub fn sweep(
         csv.push_str(&r.csv());
         csv.push('\n');
     }
-    cordon_record::output::write_atomic(&dir.join("seeds.csv"), csv.as_bytes()).map_err(Exit::Run)?;
+    cordon_record::output::write_atomic(&dir.join("seeds.csv"), csv.as_bytes())
+        .map_err(|e| Exit::Run(e.to_string()))?;
     let agg = sw::aggregate(&rows);
     let json = serde_json::to_string_pretty(&agg).map_err(|e| Exit::Run(e.to_string()))?;
-    cordon_record::output::write_atomic(&dir.join("aggregate.json"), json.as_bytes()).map_err(Exit::Run)?;
+    cordon_record::output::write_atomic(&dir.join("aggregate.json"), json.as_bytes())
+        .map_err(|e| Exit::Run(e.to_string()))?;
     let (head, row) = sw::markdown(&m.scenario.run.name, &agg);
     println!("{head}\n{row}");
     eprintln!(

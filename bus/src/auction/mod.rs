@@ -6,4 +6,4 @@ pub mod port;
 pub mod protocol;
 
 pub use port::{AuctionPort, AuctionRound};
-pub use protocol::{agent_port, agree_on_goals, observer_port, relay, AuctionStats, GENERATION};
+pub use protocol::{agent_port, agree_on_goals, observer_port, relay, AuctionError, AuctionStats, GENERATION};

@@ -35,6 +35,59 @@ use std::time::{Duration, Instant};
 /// The auction of the initial assignment is for goal generation 1.
 pub const GENERATION: u32 = 1;
 
+/// Why an auction across processes failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AuctionError {
+    /// The bus failed during `what`.
+    #[error("{what}: {source}")]
+    Bus {
+        /// The round or step.
+        what: String,
+        /// The bus error.
+        source: BusError,
+    },
+    /// Two processes claim one UGV agent's id.
+    #[error("{what}: two processes speak for UGV agent(s) {agents:?}")]
+    Conflict {
+        /// The round or step.
+        what: String,
+        /// The agents claimed twice.
+        agents: Vec<u32>,
+    },
+    /// The world's process is gone.
+    #[error("{what}: the world is gone")]
+    WorldGone {
+        /// The round or step.
+        what: String,
+    },
+    /// Some UGV agents did not answer within [`Deadlines::auction_round`].
+    #[error("{what}: no answer within {} s from UGV agent(s) {missing:?}", .waited.as_secs())]
+    Silent {
+        /// The round or step.
+        what: String,
+        /// How long it waited.
+        waited: Duration,
+        /// Who did not answer.
+        missing: Vec<u32>,
+    },
+    /// A peer broke the protocol (a diverged replica, a wrong message kind, results
+    /// that are not a matching, ...).
+    #[error("{what}: {why}")]
+    Protocol {
+        /// The round or step.
+        what: String,
+        /// What was wrong.
+        why: String,
+    },
+    /// The auction algorithm rejected the problem or a round (`cordon_core::auction`).
+    #[error("auction: {0}")]
+    Algorithm(String),
+}
+
+fn protocol(what: impl Into<String>, why: impl Into<String>) -> AuctionError {
+    AuctionError::Protocol { what: what.into(), why: why.into() }
+}
+
 /// What one agent's auction cost.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AuctionStats {
@@ -56,23 +109,23 @@ fn wait_round(
     mut collect: impl FnMut(Instant) -> Result<AuctionRound, BusError>,
     world_pid: Option<u32>,
     what: &str,
-) -> Result<AuctionRound, String> {
+) -> Result<AuctionRound, AuctionError> {
     let d = Deadlines::default();
     let end = Instant::now() + d.auction_round;
     loop {
-        let r = collect((Instant::now() + d.liveness).min(end)).map_err(|e| format!("{what}: {e}"))?;
+        let r = collect((Instant::now() + d.liveness).min(end))
+            .map_err(|source| AuctionError::Bus { what: what.to_string(), source })?;
         if !r.conflicting.is_empty() {
-            return Err(format!("{what}: two processes speak for UGV agent(s) {:?}", r.conflicting));
+            return Err(AuctionError::Conflict { what: what.to_string(), agents: r.conflicting });
         }
         if r.complete() {
             return Ok(r);
         }
         if world_pid.is_some_and(|pid| !alive(pid)) {
-            return Err(format!("{what}: the world is gone"));
+            return Err(AuctionError::WorldGone { what: what.to_string() });
         }
         if Instant::now() >= end {
-            let secs = d.auction_round.as_secs();
-            return Err(format!("{what}: no answer within {secs} s from UGV agent(s) {:?}", r.missing));
+            return Err(AuctionError::Silent { what: what.to_string(), waited: d.auction_round, missing: r.missing });
         }
     }
 }
@@ -87,22 +140,23 @@ pub fn run_auction(
     my_id: u32,
     initial: &[V2],
     world_pid: Option<u32>,
-) -> Result<(Vec<V2>, AuctionStats), String> {
+) -> Result<(Vec<V2>, AuctionStats), AuctionError> {
     let started = Instant::now();
     let me = my_id as usize;
     let n = model.n_ugv();
     if initial.len() != n || me >= n {
-        return Err(format!("auction: UGV {me} of {} positions, the scenario has {n} UGVs", initial.len()));
+        return Err(protocol("auction", format!("UGV {me} of {} positions, the scenario has {n} UGVs", initial.len())));
     }
     let points = &model.partition.guard_points;
-    let p = Problem::new(&distance_matrix(points, initial), EPS_M).map_err(|e| format!("auction: {e}"))?;
+    let p =
+        Problem::new(&distance_matrix(points, initial), EPS_M).map_err(|e| AuctionError::Algorithm(e.to_string()))?;
     let expected = vec![true; n];
     let max = p.max_rounds();
     let mut s = p.initial_state();
     let mut messages = 0u64;
     while !s.is_done() {
         if s.round >= max {
-            return Err(format!("auction: no end after {} rounds", s.round));
+            return Err(AuctionError::Algorithm(format!("no end after {} rounds", s.round)));
         }
         let round = s.round + 1;
         let digest = s.digest();
@@ -117,25 +171,29 @@ pub fn run_auction(
         if let Some(b) = s.is_bidding(me).then(|| bid(me, p.row(me), &s.prices, s.eps)).flatten() {
             (msg.kind, msg.object, msg.amount) = (AUCTION_BID, b.object as u32, b.amount);
         }
-        port.publish_bid(&msg).map_err(|e| format!("auction round {round}: {e}"))?;
+        port.publish_bid(&msg)
+            .map_err(|source| AuctionError::Bus { what: format!("auction round {round}"), source })?;
         let what = format!("auction round {round}");
         let got = wait_round(|d| port.collect(GENERATION, round, &expected, d), world_pid, &what)?;
         messages += got.messages.len() as u64;
         let mut bids = Vec::new();
         for m in &got.messages {
             if m.digest != digest {
-                return Err(format!("{what}: UGV agent {}'s state differs from ours (diverged replica)", m.agent));
+                return Err(protocol(
+                    what,
+                    format!("UGV agent {}'s state differs from ours (diverged replica)", m.agent),
+                ));
             }
             match m.kind {
                 AUCTION_BID => bids.push(Bid { bidder: m.agent as usize, object: m.object as usize, amount: m.amount }),
                 AUCTION_NO_BID => {}
-                k => return Err(format!("{what}: UGV agent {} sent message kind {k}", m.agent)),
+                k => return Err(protocol(what, format!("UGV agent {} sent message kind {k}", m.agent))),
             }
         }
         // resolve_round also checks that exactly the free bidders bid.
-        s = resolve_round(&s, &bids).map_err(|e| e.to_string())?;
+        s = resolve_round(&s, &bids).map_err(|e| AuctionError::Algorithm(e.to_string()))?;
     }
-    let outcome = finish(&p, &s).map_err(|e| format!("auction: {e}"))?;
+    let outcome = finish(&p, &s).map_err(|e| AuctionError::Algorithm(e.to_string()))?;
     let mut goals = initial.to_vec();
     let mut held = AUCTION_NONE;
     for (pt, &v) in outcome.assignment.vehicle_of_point.iter().enumerate() {
@@ -154,7 +212,7 @@ pub fn run_auction(
         bids: s.bids,
         ..Default::default()
     };
-    port.publish_result(&result).map_err(|e| format!("auction result: {e}"))?;
+    port.publish_result(&result).map_err(|source| AuctionError::Bus { what: "auction result".into(), source })?;
     let stats = AuctionStats {
         rounds: s.round,
         bids: s.bids,
@@ -172,7 +230,7 @@ pub fn collect_result(
     port: &mut AuctionPort,
     model: &Model,
     world_pid: Option<u32>,
-) -> Result<(Vec<usize>, AuctionStats), String> {
+) -> Result<(Vec<usize>, AuctionStats), AuctionError> {
     let started = Instant::now();
     let n = model.n_ugv();
     let n_points = model.partition.guard_points.len();
@@ -182,9 +240,9 @@ pub fn collect_result(
     let mut of_point: Vec<Option<usize>> = vec![None; n_points];
     for m in &got.messages {
         if (m.digest, m.round, m.bids) != (first.digest, first.round, first.bids) {
-            return Err(format!(
-                "auction results: UGV agents {} and {} ended in different states",
-                first.agent, m.agent
+            return Err(protocol(
+                "auction results",
+                format!("UGV agents {} and {} ended in different states", first.agent, m.agent),
             ));
         }
         if m.object == AUCTION_NONE {
@@ -193,16 +251,18 @@ pub fn collect_result(
         match of_point.get_mut(m.object as usize) {
             Some(slot @ None) => *slot = Some(m.agent as usize),
             Some(Some(other)) => {
-                return Err(format!(
-                    "auction results: UGV agents {other} and {} both claim point {}",
-                    m.agent, m.object
+                return Err(protocol(
+                    "auction results",
+                    format!("UGV agents {other} and {} both claim point {}", m.agent, m.object),
                 ))
             }
-            None => return Err(format!("auction results: UGV agent {} claims point {}", m.agent, m.object)),
+            None => {
+                return Err(protocol("auction results", format!("UGV agent {} claims point {}", m.agent, m.object)))
+            }
         }
     }
     let of_point: Option<Vec<usize>> = of_point.into_iter().collect();
-    let of_point = of_point.ok_or("auction results: a guard point is held by no UGV")?;
+    let of_point = of_point.ok_or_else(|| protocol("auction results", "a guard point is held by no UGV"))?;
     let stats = AuctionStats {
         rounds: first.round,
         bids: first.bids,
@@ -242,9 +302,9 @@ pub fn agree_on_goals(
     frame0: &Frame,
     bus_id: u32,
     world_pid: Option<u32>,
-) -> Result<Goals, String> {
+) -> Result<Goals, AuctionError> {
     if frame0.tick != 0 {
-        return Err(format!("auction: the first frame seen is tick {}, not 0", frame0.tick));
+        return Err(protocol("auction", format!("the first frame seen is tick {}, not 0", frame0.tick)));
     }
     let pos: Vec<V2> = frame0.ugvs.iter().map(|v| v.pos).collect();
     let (points, st) = run_auction(port, model, bus_id, &pos, world_pid)?;
@@ -260,8 +320,8 @@ pub fn agree_on_goals(
 
 /// Coordinator, on frame 0: the UGV agents' result as `vehicle_of_point` for
 /// `Coordinator::adopt`.
-pub fn relay(port: &mut AuctionPort, model: &Model, world_pid: Option<u32>) -> Result<Vec<usize>, String> {
-    let (of_point, st) = collect_result(port, model, world_pid).map_err(|e| format!("coordinator: {e}"))?;
+pub fn relay(port: &mut AuctionPort, model: &Model, world_pid: Option<u32>) -> Result<Vec<usize>, AuctionError> {
+    let (of_point, st) = collect_result(port, model, world_pid)?;
     tracing::info!(
         "auction by the {} UGV agents: {} rounds, {} bids, {} messages (with the no-bids and results); \
          results in {:.1} ms after frame 0",

@@ -130,7 +130,7 @@ fn fence(s: &Scenario, c: &Ctx) -> Result<(), ScenarioError> {
             format!("{detail} give {} guard points: allowed at most {MAX_UGVS} (one UGV each)", count_text(n)),
         ));
     }
-    let part = s.partition().map_err(|e| c.err("area", e))?;
+    let part = s.partition().map_err(|e| c.err("area", e.to_string()))?;
     let points = part.guard_points.len();
     if (s.ugv.count as usize) < points {
         return Err(c.err(

@@ -7,7 +7,7 @@
 //! (`file: key: message`); nothing here panics on user input, and nothing derived from
 //! input is allocated before its size is checked.
 
-pub mod check;
+mod check;
 mod cross;
 pub mod keys;
 
@@ -16,12 +16,12 @@ pub use keys::{
     MAX_LEN, MAX_UAVS, MAX_UGVS,
 };
 
-use crate::partition::{Layout as PartitionLayout, Partition};
+use crate::partition::{Layout as PartitionLayout, Partition, PartitionError};
 use check::Check;
 use serde::Serialize;
 
 /// A scenario error: `file: key: message`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub struct ScenarioError {
     pub file: String,
     pub key: String,
@@ -37,8 +37,6 @@ impl std::fmt::Display for ScenarioError {
         }
     }
 }
-
-impl std::error::Error for ScenarioError {}
 
 /// A complete, validated scenario: every default filled in.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -173,8 +171,8 @@ impl Scenario {
     }
 
     /// The derived partition (DESIGN 2.5).
-    pub fn partition(&self) -> Result<Partition, String> {
-        Partition::new(self.layout()).map_err(|e| e.0)
+    pub fn partition(&self) -> Result<Partition, PartitionError> {
+        Partition::new(self.layout())
     }
 
     /// The complete effective scenario as TOML (the `resolved.toml`): every key.

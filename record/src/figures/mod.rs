@@ -23,6 +23,7 @@ mod phi_g;
 pub mod raster;
 pub mod style;
 
+use crate::error::RecordError;
 use crate::runbin::{read_run, Run, RUN_BIN};
 use cordon_core::model::Model;
 use std::path::{Path, PathBuf};
@@ -44,21 +45,21 @@ const FIGURES: [Figure; 7] = [
 
 /// Read `run_dir/run.bin` and write every figure into `run_dir/figures/`. A truncated
 /// run.bin is plotted up to its last whole tick, and the titles say "(run.bin truncated)".
-pub fn plot_run(run_dir: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn plot_run(run_dir: &Path) -> Result<Vec<PathBuf>, RecordError> {
     let run = read_run(&run_dir.join(RUN_BIN))?;
     let model = run.model()?;
     plot_run_to(&run, &model, &run_dir.join(FIGURES_DIR))
 }
 
 /// Every figure of a run already read, into `out_dir` (created if needed).
-pub fn plot_run_to(run: &Run, model: &Model, out_dir: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn plot_run_to(run: &Run, model: &Model, out_dir: &Path) -> Result<Vec<PathBuf>, RecordError> {
     if run.ticks.is_empty() {
-        return Err("run.bin holds no whole tick: nothing to plot".into());
+        return Err(RecordError::Invalid("run.bin holds no whole tick: nothing to plot".into()));
     }
-    std::fs::create_dir_all(out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
+    std::fs::create_dir_all(out_dir).map_err(|e| RecordError::io(out_dir, e))?;
     let mut out = Vec::new();
     for (file, draw) in FIGURES {
-        let svg = draw(run, model).map_err(|e| format!("{file}: {e}"))?;
+        let svg = draw(run, model).map_err(|why| RecordError::Figure { file: file.to_string(), why })?;
         let p = out_dir.join(file);
         crate::output::write_atomic(&p, svg.as_bytes())?;
         out.push(p);

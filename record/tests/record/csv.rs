@@ -28,6 +28,6 @@ fn every_n_ticks_and_zero() {
     assert_eq!(m.lines().count() as u64, 1 + f.ticks);
     let a = std::fs::read_to_string(out.join("agents.csv")).unwrap();
     assert_eq!(a.lines().count() as u64, 1 + f.ticks * 41);
-    assert!(export_csv(&f.dir, Some(0), &out).unwrap_err().contains("at least 1"));
-    assert!(export_csv(&out, None, &out).unwrap_err().contains("run.bin"));
+    assert!(export_csv(&f.dir, Some(0), &out).unwrap_err().to_string().contains("at least 1"));
+    assert!(export_csv(&out, None, &out).unwrap_err().to_string().contains("run.bin"));
 }

@@ -151,7 +151,7 @@ fn a_truncated_run_still_plots() {
     assert_eq!(files.len(), 7);
     let s = std::fs::read_to_string(d.join("figures/fig3_assignment.svg")).unwrap();
     assert!(s.contains("(run.bin truncated)"));
-    assert!(plot_run(Path::new("/nonexistent/run")).unwrap_err().contains("run.bin"));
+    assert!(plot_run(Path::new("/nonexistent/run")).unwrap_err().to_string().contains("run.bin"));
 }
 
 #[test]

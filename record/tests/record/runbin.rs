@@ -55,7 +55,7 @@ fn a_truncated_file_reads_to_its_last_whole_tick() {
     let whole = parse_run(&bytes, "run.bin").unwrap();
     let n = bytes.len();
     let header_end = 16 + u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
-    let e = parse_run(&bytes[..header_end - 1], "run.bin").unwrap_err();
+    let e = parse_run(&bytes[..header_end - 1], "run.bin").unwrap_err().to_string();
     assert!(e.contains("cut inside its header"), "{e}");
     for cut in [n - 1, n - 7, n / 2 + 3, n / 3, 40_000, header_end + 2, header_end] {
         if cut >= n {
@@ -103,22 +103,22 @@ fn a_truncated_file_reads_to_its_last_whole_tick() {
 
 #[test]
 fn garbage_empty_and_wrong_version_are_clear_errors() {
-    let e = parse_run(&[], "run.bin").unwrap_err();
+    let e = parse_run(&[], "run.bin").unwrap_err().to_string();
     assert!(e.contains("empty file"), "{e}");
-    let e = parse_run(b"tick,t,phase\n0,0,assign\n", "run.bin").unwrap_err();
+    let e = parse_run(b"tick,t,phase\n0,0,assign\n", "run.bin").unwrap_err().to_string();
     assert!(e.contains("not a cordon run.bin"), "{e}");
-    let e = parse_run(b"CORD", "run.bin").unwrap_err();
+    let e = parse_run(b"CORD", "run.bin").unwrap_err().to_string();
     assert!(e.contains("not a cordon run.bin"), "{e}");
     let mut v = b"CORDONRB".to_vec();
     v.extend_from_slice(&99u32.to_le_bytes());
-    let e = parse_run(&v, "run.bin").unwrap_err();
+    let e = parse_run(&v, "run.bin").unwrap_err().to_string();
     assert!(e.contains("format version 99"), "{e}");
     let mut v = b"CORDONRB".to_vec();
     v.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    assert!(parse_run(&v, "run.bin").unwrap_err().contains("header"));
+    assert!(parse_run(&v, "run.bin").unwrap_err().to_string().contains("header"));
     v.extend_from_slice(&5u32.to_le_bytes());
     v.extend_from_slice(&[0xFF; 5]);
-    let e = parse_run(&v, "run.bin").unwrap_err();
+    let e = parse_run(&v, "run.bin").unwrap_err().to_string();
     assert!(e.contains("header is corrupt"), "{e}");
     // pseudo-random garbage after a valid magic and version never panics
     let mut x = 0x2545F4914F6CDD1Du64;
