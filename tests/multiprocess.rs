@@ -151,7 +151,7 @@ fn launch_script_equals_inproc() {
     let b = tmpdir("ls-out");
     inproc(&a, &[]);
     // the script takes SCENARIO [SEED]; keep the whole mission with a scenario copy
-    let scen = b.join("paper-full.toml");
+    let scen = tmpdir("ls-scenario").join("paper-full.toml");
     let text =
         fs::read_to_string(paper()).expect("paper").replace("stop_on_detection = true", "stop_on_detection = false");
     fs::write(&scen, text).expect("write");

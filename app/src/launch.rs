@@ -10,7 +10,6 @@ use cordon_bus::process::{install_signal_handlers, stop_requested};
 use cordon_bus::{remove_run, RunId, WakeStrategy};
 use cordon_core::frame::AgentId;
 use cordon_core::model::Model;
-use cordon_record::RecordError;
 
 use crate::error::LaunchError;
 use std::os::unix::process::{CommandExt, ExitStatusExt};
@@ -62,6 +61,15 @@ pub fn default_run_id(model: &Model) -> String {
     format!("{name}-s{}-{}", s.seed, std::process::id())
 }
 
+/// Removes a file when dropped.
+struct RemoveOnDrop(PathBuf);
+
+impl Drop for RemoveOnDrop {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
+}
+
 fn signal_group(pgid: i32, sig: i32) {
     // SAFETY: kill(2) on a process group we created.
     unsafe {
@@ -72,10 +80,11 @@ fn signal_group(pgid: i32, sig: i32) {
 /// Spawn the run, wait for the world, clean up. Returns the number of processes.
 pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, LaunchError> {
     install_signal_handlers();
-    std::fs::create_dir_all(&opts.out).map_err(|e| RecordError::io(&opts.out, e))?;
-    // Every process reads the very same resolved scenario.
-    let scenario = opts.out.join("resolved.toml");
-    cordon_record::output::write_resolved(&opts.out, model)?;
+    // Every process reads the very same resolved scenario (the world writes its own
+    // copy into the run directory).
+    let scenario = std::env::temp_dir().join(format!("cordon-{}.toml", opts.run_id));
+    cordon_record::output::write_atomic(&scenario, model.scenario.to_toml().as_bytes())?;
+    let _remove = RemoveOnDrop(scenario.clone());
     let run = RunId::new(&opts.run_id)?;
     let common = |c: &mut Command| {
         c.arg("--run-id")

@@ -18,31 +18,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Cmd {
     /// Fly a scenario's whole mission and write the run directory.
-    Run {
-        /// Scenario file (TOML, see README "Scenario keys").
-        scenario: PathBuf,
-        /// RNG seed (overrides run.seed).
-        #[arg(long)]
-        seed: Option<u64>,
-        /// Output directory [default: runs/<name>-s<seed>/].
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Run world, coordinator and agents in this one process.
-        #[arg(long)]
-        inproc: bool,
-        /// Multi-process wake-up strategy: futex (fast) or events (iceoryx2 events, naive).
-        #[arg(long, default_value = "futex")]
-        strategy: String,
-        #[command(flatten)]
-        deadlines: cordon_bus::deadlines::DeadlineArgs,
-        /// Fault tests: start one agent with an injected fault (KIND:ID:MODE[:ARG],
-        /// see agent/src/faults.rs). Repeatable.
-        #[arg(long, hide = true)]
-        fault: Vec<String>,
-        /// Override a scenario key: section.key=value (TOML value syntax). Repeatable.
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
-    },
+    Run(run::RunArgs),
     /// Many seeds in process on every core: per-seed rows (CSV), aggregate (JSON) and a
     /// markdown table on stdout.
     Sweep {
@@ -96,6 +72,9 @@ enum Cmd {
         /// Also write the complete effective scenario (every default filled in) here.
         #[arg(long, value_name = "FILE")]
         resolved: Option<PathBuf>,
+        /// Print the layout as one line of JSON (for scripts).
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -103,10 +82,10 @@ fn main() -> ExitCode {
     init_tracing();
     let cli = Cli::parse();
     let r = match cli.cmd {
-        Cmd::Run { scenario, seed, out, inproc, strategy, deadlines, fault, set } => {
-            run::run(&scenario, seed, out, inproc, &strategy, set, &fault, deadlines.to_args())
+        Cmd::Run(a) => run::run(&a),
+        Cmd::Check { scenario, seed, set, resolved, json } => {
+            check::check(&scenario, seed, &set, resolved.as_deref(), json)
         }
-        Cmd::Check { scenario, seed, set, resolved } => check::check(&scenario, seed, &set, resolved.as_deref()),
         Cmd::Plot { run_dir } => files::plot(&run_dir),
         Cmd::Clean => clean::clean(),
         Cmd::Export { run_dir, format, every, out } => files::export(&run_dir, format, every, out),

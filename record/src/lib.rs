@@ -24,10 +24,12 @@ pub mod error;
 pub mod figures;
 pub mod mcap_export;
 pub mod output;
+pub mod run_dir;
 pub mod runbin;
 
 pub use csv_export::{export_csv, export_csv_run, Exported};
 pub use error::RecordError;
 pub use figures::{plot_run, plot_run_to};
 pub use mcap_export::{export_mcap, export_mcap_run};
+pub use run_dir::RunDir;
 pub use runbin::{parse_run, read_run, Header, Run, RunBinWriter, Tick, FORMAT_VERSION, MAGIC, RUN_BIN};

@@ -16,6 +16,9 @@ struct Args {
     /// Run directory [default: runs/<name>-s<seed>/].
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Replace an earlier run in the run directory.
+    #[arg(long)]
+    force: bool,
     #[command(flatten)]
     deadlines: DeadlineArgs,
 }
@@ -26,7 +29,8 @@ fn main() -> ExitCode {
     let r = a.run.setup().and_then(|(model, spec)| {
         let s = &model.scenario.run;
         let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-s{}", s.name, s.seed)));
-        let opts = Options { out, deadlines: a.deadlines.deadlines() };
+        cordon_record::run_dir::check(&out, a.force).map_err(|e| Exit::Input(e.to_string()))?;
+        let opts = Options { out, force: a.force, deadlines: a.deadlines.deadlines() };
         run(&model, &spec, &opts).map(|_| ()).map_err(|e| Exit::Run(e.to_string()))
     });
     match r {

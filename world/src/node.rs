@@ -24,7 +24,7 @@ use cordon_core::init::{initial_state, InitError};
 use cordon_core::model::Model;
 use cordon_core::V2;
 use cordon_record::output::{write_resolved, CsvLog, Latency, Recorder, Summary, TickView};
-use cordon_record::{RecordError, RunBinWriter};
+use cordon_record::{RecordError, RunBinWriter, RunDir};
 
 use crate::{Controls, World};
 
@@ -45,15 +45,15 @@ pub enum NodeError {
     Record(#[from] RecordError),
     #[error("world: {0}")]
     Init(#[from] InitError),
-    #[error("world: {}: {message}", .dir.display())]
-    Dir { dir: PathBuf, message: String },
 }
 
 /// Options of the world process.
 #[derive(Debug, Clone)]
 pub struct Options {
-    /// The run directory.
+    /// The run directory (written through a temporary sibling, renamed at the end).
     pub out: PathBuf,
+    /// Replace an earlier run there.
+    pub force: bool,
     pub deadlines: Deadlines,
 }
 
@@ -166,10 +166,11 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
         pids: report.agents.iter().map(|a| a.map_or(0, |l| l.pid)).collect(),
         coordinator: report.coordinator.map_or(0, |l| l.pid),
     };
-    std::fs::create_dir_all(&opts.out).map_err(|e| NodeError::Dir { dir: opts.out.clone(), message: e.to_string() })?;
-    write_resolved(&opts.out, model)?;
-    let mut csv = CsvLog::create(&opts.out, model.scenario.run.log_every)?;
-    let mut bin = RunBinWriter::create(&opts.out, model)?;
+    let rd = RunDir::create(&opts.out, opts.force)?;
+    let out = rd.path().to_path_buf();
+    write_resolved(&out, model)?;
+    let mut csv = CsvLog::create(&out, model.scenario.run.log_every)?;
+    let mut bin = RunBinWriter::create(&out, model)?;
     let init = initial_state(&model.scenario)?;
     let mut world = World::new(model, &init);
     let mut controls = Controls::zeros(model.n_ugv(), model.n_uav());
@@ -259,7 +260,8 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
     s.processes = Some(2 + spec.n_agents() as usize);
     s.tick_latency_us = Some(latency_stats(&mut lat));
     s.interrupted = interrupted;
-    s.write(&opts.out)?;
+    s.write(&out)?;
+    rd.finish()?;
     result.map(|_| s)
 }
 

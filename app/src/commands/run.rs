@@ -7,30 +7,57 @@ use cordon::{inproc, launch};
 use cordon_bus::process::Exit;
 use cordon_core::model::Model;
 use cordon_record::output::{write_resolved, CsvLog, Summary};
+use cordon_record::{run_dir, RunDir};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-#[allow(clippy::too_many_arguments)]
-pub fn run(
-    path: &Path,
-    seed: Option<u64>,
-    out: Option<PathBuf>,
-    inproc: bool,
-    strategy: &str,
-    set: Vec<String>,
-    faults: &[String],
-    world_args: Vec<String>,
-) -> Result<(), Exit> {
-    let model = model(path, seed, set)?;
+/// `cordon run`'s arguments.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RunArgs {
+    /// Scenario file (TOML, see README "Scenario keys").
+    pub scenario: PathBuf,
+    /// RNG seed (overrides run.seed).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Output directory [default: runs/<name>-s<seed>/]. Written through a temporary
+    /// sibling renamed into place at the end; an earlier run there is kept unless --force.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Replace an earlier run in the output directory.
+    #[arg(long)]
+    pub force: bool,
+    /// Run world, coordinator and agents in this one process.
+    #[arg(long)]
+    pub inproc: bool,
+    /// Multi-process wake-up strategy: futex (fast) or events (iceoryx2 events, naive).
+    #[arg(long, default_value = "futex")]
+    pub strategy: String,
+    #[command(flatten)]
+    pub deadlines: cordon_bus::deadlines::DeadlineArgs,
+    /// Fault tests: start one agent with an injected fault (KIND:ID:MODE[:ARG],
+    /// see agent/src/faults.rs). Repeatable.
+    #[arg(long, hide = true)]
+    pub fault: Vec<String>,
+    /// Override a scenario key: section.key=value (TOML value syntax). Repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// Fly the mission; bad input (the scenario, an earlier run in the way) is refused
+/// before anything is written.
+pub fn run(a: &RunArgs) -> Result<(), Exit> {
+    let model = model(&a.scenario, a.seed, a.set.clone())?;
     let s = &model.scenario;
-    let dir = out.unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-s{}", s.run.name, s.run.seed)));
-    if !inproc {
-        return run_multiprocess(&model, &dir, strategy, faults, world_args);
+    let dir = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-s{}", s.run.name, s.run.seed)));
+    run_dir::check(&dir, a.force).map_err(|e| Exit::Input(e.to_string()))?;
+    if !a.inproc {
+        return run_multiprocess(&model, &dir, a);
     }
-    std::fs::create_dir_all(&dir).map_err(|e| Exit::Run(format!("{}: {e}", dir.display())))?;
-    write_resolved(&dir, &model).map_err(|e| Exit::Run(e.to_string()))?;
-    let mut log = CsvLog::create(&dir, s.run.log_every).map_err(|e| Exit::Run(e.to_string()))?;
-    let mut bin = cordon_record::RunBinWriter::create(&dir, &model).map_err(|e| Exit::Run(e.to_string()))?;
+    let rd = RunDir::create(&dir, a.force).map_err(|e| Exit::Run(e.to_string()))?;
+    let out = rd.path().to_path_buf();
+    write_resolved(&out, &model).map_err(|e| Exit::Run(e.to_string()))?;
+    let mut log = CsvLog::create(&out, s.run.log_every).map_err(|e| Exit::Run(e.to_string()))?;
+    let mut bin = cordon_record::RunBinWriter::create(&out, &model).map_err(|e| Exit::Run(e.to_string()))?;
     let start = Instant::now();
     let max_ticks = (s.run.max_time / s.run.dt).ceil() as u64;
     let pb = progress_bar(max_ticks, &format!("{}-s{}", s.run.name, s.run.seed));
@@ -49,7 +76,8 @@ pub fn run(
     let mut summary =
         Summary::new(&model, &world.metrics, &world.fence_gaps(), "inproc", start.elapsed().as_secs_f64());
     summary.interrupted = interrupted;
-    summary.write(&dir).map_err(|e| Exit::Run(e.to_string()))?;
+    summary.write(&out).map_err(|e| Exit::Run(e.to_string()))?;
+    let dir = rd.finish().map_err(|e| Exit::Run(e.to_string()))?;
     figures(&dir);
     println!("{}", one_line(&summary, &dir));
     if interrupted {
@@ -72,13 +100,13 @@ fn parse_fault(z: &str) -> Option<(cordon_core::frame::AgentId, String)> {
     Some((agent, fault.to_string()))
 }
 
-pub fn run_multiprocess(
-    model: &Model,
-    dir: &Path,
-    strategy: &str,
-    faults: &[String],
-    world_args: Vec<String>,
-) -> Result<(), Exit> {
+/// The multi-process run: 1 world + 1 coordinator + one process per vehicle.
+pub fn run_multiprocess(model: &Model, dir: &Path, a: &RunArgs) -> Result<(), Exit> {
+    let (strategy, faults) = (&a.strategy, &a.fault);
+    let mut world_args = a.deadlines.to_args();
+    if a.force {
+        world_args.push("--force".into());
+    }
     for z in faults {
         if parse_fault(z).is_none() {
             return Err(Exit::Input(format!("--fault {z:?}: expected KIND:ID:MODE[:ARG]")));
