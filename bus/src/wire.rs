@@ -459,4 +459,81 @@ mod tests {
         assert!(v.is_alive());
         assert!(!v.is_active());
     }
+
+    fn shape() -> Shape {
+        Shape { fleet: Fleet { n_ugv: 2, n_uav: 1 }, columns: 4 }
+    }
+
+    fn frame() -> Frame {
+        let v = |x: f64, alive| Vehicle { pos: V2::new(x, -x / 3.0), vel: V2::new(0.1 * x, 1e-300), alive };
+        Frame {
+            tick: 7,
+            t: 0.35,
+            phase: Phase::Sweep(2),
+            ugvs: vec![v(1.5, true), v(-2.0, false)],
+            uavs: vec![v(9.0, true)],
+        }
+    }
+
+    #[test]
+    fn the_model_round_trips_bit_for_bit() {
+        let f = frame();
+        let vs: Vec<VehicleState> = frame_vehicles(&f).collect();
+        assert!(vs[2].is_active(), "UAVs are active in the sweep");
+        let back = frame_from_wire(&FrameHeader::of(&f), &vs, &shape()).unwrap();
+        assert_eq!(back, f);
+        let g = ModelGlobals {
+            tick: 7,
+            gamma: 0.1,
+            log_beta: -3.25,
+            phi_g: 1e-4,
+            gamma_a: 2.0,
+            log_beta_a: 0.0,
+            phase: Phase::Converge,
+            goal_generation: 2,
+        };
+        let w = Globals::of(&g, 5);
+        assert_eq!((w.to_model(&shape()).unwrap(), w.dropped), (g, 5));
+        let fleet = shape().fleet;
+        let c = ModelControl { tick: 7, agent: AgentId::uav(0), value: V2::new(0.5, -0.25) };
+        let wc = Control::of(&c, &fleet, 3);
+        assert_eq!((wc.id, wc.dropped, wc.agent(&fleet)), (2, 3, Ok(AgentId::uav(0))));
+        let goals = Goals { generation: 3, points: vec![V2::new(1.0, 2.0), V2::new(-3.0, 4.5)] };
+        let (h, pts) = goals_to_wire(&goals);
+        assert_eq!(goals_from_wire(&h, &pts, &shape()).unwrap(), goals);
+    }
+
+    #[test]
+    fn malformed_samples_are_errors_never_panics() {
+        let f = frame();
+        let vs: Vec<VehicleState> = frame_vehicles(&f).collect();
+        let h = FrameHeader::of(&f);
+        let s = shape();
+        // wrong slice length, wrong fleet
+        assert!(matches!(frame_from_wire(&h, &vs[..2], &s), Err(WireError::Length { .. })));
+        let other = FrameHeader { n_ugv: 3, ..h };
+        assert!(matches!(frame_from_wire(&other, &vs, &s), Err(WireError::Fleet { .. })));
+        // impossible phase and columns
+        for (phase, column) in [(2, 0), (2, 5), (9, 0), (1, 3)] {
+            let bad = FrameHeader { phase, column, ..h };
+            assert!(matches!(frame_from_wire(&bad, &vs, &s), Err(WireError::Phase { .. })), "({phase}, {column})");
+        }
+        // NaN and unknown flags
+        let mut nan = vs.clone();
+        nan[1].pos[0] = f64::NAN;
+        assert!(matches!(frame_from_wire(&h, &nan, &s), Err(WireError::NonFinite { index: 1, .. })));
+        let mut flags = vs.clone();
+        flags[0].flags = 0x80;
+        assert!(matches!(frame_from_wire(&h, &flags, &s), Err(WireError::Flags { .. })));
+        let inf = Globals { gamma: f64::INFINITY, ..Globals::default() };
+        assert!(inf.to_model(&s).is_err());
+        assert!(Globals { phase: 2, column: 9, ..Globals::default() }.to_model(&s).is_err());
+        // control ids out of range
+        assert!(Control { id: 3, ..Control::default() }.agent(&s.fleet).is_err());
+        // goals: count, slice length, NaN
+        let g = GoalsHeader { generation: 1, n: 2 };
+        assert!(goals_from_wire(&g, &[[0.0, 0.0]], &s).is_err());
+        assert!(goals_from_wire(&GoalsHeader { n: 3, ..g }, &[[0.0; 2]; 3], &s).is_err());
+        assert!(goals_from_wire(&g, &[[0.0, f64::NAN], [0.0, 0.0]], &s).is_err());
+    }
 }

@@ -175,3 +175,75 @@ impl Coordinator {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cordon_core::init::initial_state;
+    use cordon_core::scenario::parse;
+
+    const PAPER: &str =
+        "[area]\ncolumns = 4\ncolumn_width = 375.0\nheight = 1500.0\n[ugv]\ncount = 38\n[uav]\ncount = 3\n";
+
+    fn setup(ugvs: u32) -> (Model, Frame, Coordinator) {
+        let s = parse(PAPER, "p.toml", "p", &[format!("ugv.count={ugvs}"), "run.seed=3".into()]).unwrap();
+        let m = Model::new(&s).unwrap();
+        let init = initial_state(&s).unwrap();
+        let v = |p: V2| cordon_core::frame::Vehicle { pos: p, vel: V2::zeros(), alive: true };
+        let f = Frame {
+            tick: 0,
+            t: 0.0,
+            phase: Phase::Assign,
+            ugvs: init.ugv_pos.iter().map(|&p| v(p)).collect(),
+            uavs: init.uav_pos.iter().map(|&p| v(p)).collect(),
+        };
+        let mut c = Coordinator::new(&m);
+        c.assign(&f).unwrap();
+        (m, f, c)
+    }
+
+    /// The UGV that holds guard point 0, and the frame one tick later with it lost.
+    fn lose_holder(c: &Coordinator, f: &Frame, m: &Model) -> (usize, Frame) {
+        let p0 = m.partition.guard_points[0];
+        let victim = c.goals().points.iter().position(|g| *g == p0).unwrap();
+        let mut g = f.clone();
+        g.tick = 1;
+        g.ugvs[victim].alive = false;
+        (victim, g)
+    }
+
+    #[test]
+    fn a_spare_takes_the_orphaned_guard_point() {
+        let (m, f, mut c) = setup(40);
+        assert!(c.fence_complete());
+        c.step(&f);
+        let (victim, g) = lose_holder(&c, &f, &m);
+        let generation = c.goals().generation;
+        c.step(&g);
+        assert_eq!(c.goals().generation, generation + 1);
+        assert!(c.fence_complete(), "a spare holds every point again");
+        let goals = &c.goals().points;
+        assert_eq!(goals[victim], g.ugvs[victim].pos, "the lost UGV's goal is where it stopped");
+        let p0 = m.partition.guard_points[0];
+        let holder = goals.iter().enumerate().find(|(i, p)| **p == p0 && g.ugvs[*i].alive).map(|(i, _)| i);
+        assert!(holder.is_some_and(|h| h != victim), "point 0 held by a live UGV: {holder:?}");
+        // every guard point has exactly one live holder
+        for p in &m.partition.guard_points {
+            assert_eq!(goals.iter().enumerate().filter(|(i, q)| *q == p && g.ugvs[*i].alive).count(), 1);
+        }
+    }
+
+    #[test]
+    fn without_a_spare_the_orphan_is_a_fence_gap() {
+        let (m, f, mut c) = setup(38);
+        c.step(&f);
+        let (_, g) = lose_holder(&c, &f, &m);
+        let generation = c.goals().generation;
+        let globals = c.step(&g);
+        assert_eq!(c.goals().generation, generation + 1);
+        assert!(!c.fence_complete());
+        assert_eq!(globals.goal_generation, generation + 1);
+        // the go never comes with a gap, however small phi_g gets
+        assert_ne!(globals.phase, Phase::Sweep(1));
+    }
+}

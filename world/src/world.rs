@@ -255,3 +255,73 @@ impl World {
         done
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cordon_core::init::initial_state;
+    use cordon_core::scenario::parse;
+
+    const PAPER: &str =
+        "[area]\ncolumns = 4\ncolumn_width = 375.0\nheight = 1500.0\n[ugv]\ncount = 39\n[uav]\ncount = 3\n";
+
+    fn world() -> (Model, World) {
+        let s = parse(PAPER, "p.toml", "p", &["run.seed=5".into()]).unwrap();
+        let m = Model::new(&s).unwrap();
+        let init = initial_state(&s).unwrap();
+        let w = World::new(&m, &init);
+        (m, w)
+    }
+
+    #[test]
+    fn a_lost_ugv_stops_and_its_point_is_resolved_by_the_next_goals() {
+        let (m, mut w) = world();
+        let mut goals = w.goals().clone();
+        let p0 = m.partition.guard_points[0];
+        goals.generation = 1;
+        goals.points[4] = p0;
+        w.set_goals(&goals);
+        assert_eq!(w.metrics.assignment_total_m.is_some(), true);
+        w.mark_lost(AgentId::ugv(4), "process 123 died");
+        assert!(!w.alive(AgentId::ugv(4)));
+        assert_eq!(w.frame().ugvs[4].vel, V2::zeros());
+        assert_eq!(w.fence_gaps().len(), m.partition.guard_points.len(), "no live UGV holds a point yet");
+        // marking again changes nothing; an unknown agent is ignored
+        w.mark_lost(AgentId::ugv(4), "again");
+        w.mark_lost(AgentId::uav(99), "nobody");
+        assert_eq!(w.metrics.faults.len(), 1);
+        assert_eq!(w.metrics.faults[0].who, "ugv 4");
+        // the coordinator's answer: ugv 38 (a spare) takes point 0
+        let mut next = goals.clone();
+        next.generation = 2;
+        next.points[4] = w.frame().ugvs[4].pos;
+        next.points[38] = p0;
+        w.set_goals(&next);
+        let f = &w.metrics.faults[0];
+        assert!(f.action.contains("reassigned to ugv 38"), "{}", f.action);
+        assert_eq!(w.goals().generation, 2);
+    }
+
+    #[test]
+    fn a_lost_ugv_without_a_spare_is_reported_as_a_gap() {
+        let (m, mut w) = world();
+        let mut goals = w.goals().clone();
+        goals.generation = 1;
+        goals.points[4] = m.partition.guard_points[0];
+        w.set_goals(&goals);
+        w.mark_lost(AgentId::ugv(4), "hung");
+        let mut next = goals.clone();
+        next.generation = 2;
+        w.set_goals(&next);
+        assert!(w.metrics.faults[0].action.contains("fence gap"), "{}", w.metrics.faults[0].action);
+    }
+
+    #[test]
+    fn controls_are_checked_against_the_limits() {
+        let (_, w) = world();
+        assert!(w.check_control(Kind::Ugv, [3.0, 4.0]).is_ok());
+        assert!(w.check_control(Kind::Ugv, [f64::NAN, 0.0]).is_err());
+        assert!(w.check_control(Kind::Ugv, [100.0, 0.0]).is_err());
+        assert!(w.check_control(Kind::Uav, [1e7, 0.0]).is_err());
+    }
+}
