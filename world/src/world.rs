@@ -281,7 +281,7 @@ mod tests {
         goals.generation = 1;
         goals.points[4] = p0;
         w.set_goals(&goals);
-        assert_eq!(w.metrics.assignment_total_m.is_some(), true);
+        assert!(w.metrics.assignment_total_m.is_some());
         w.mark_lost(AgentId::ugv(4), "process 123 died");
         assert!(!w.alive(AgentId::ugv(4)));
         assert_eq!(w.frame().ugvs[4].vel, V2::zeros());
