@@ -22,7 +22,7 @@ use crate::roster::RosterReader;
 use crate::services::{self, ControlPublisher, GlobalsSubscriber};
 use crate::spec::{BusSpec, WakeStrategy};
 use crate::wait::bounded;
-use crate::wire::{Control as WireControl, KIND_UAV, KIND_UGV, STATE_READY};
+use crate::wire::{lifecycle_kind, Control as WireControl, STATE_READY};
 
 /// One per port, created once and never moved in a hot path: its size does not matter.
 #[allow(clippy::large_enum_variant)]
@@ -115,8 +115,7 @@ impl AgentPort {
             }
         };
         let control = services::control_publisher(&node, spec)?;
-        let kind = if id < spec.limits.n_ugv { KIND_UGV } else { KIND_UAV };
-        let mut announcer = Announcer::new(&node, spec, id, kind)?;
+        let mut announcer = Announcer::new(&node, spec, id, lifecycle_kind(agent.kind))?;
         announcer.register([control.id().value(), 0]);
         Ok(AgentPort {
             frames: FrameReader::new(services::frame_subscriber(&node, spec)?),

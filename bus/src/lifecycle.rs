@@ -25,8 +25,11 @@ use crate::error::BusError;
 use crate::names::{Role, Topic};
 use crate::services::{lifecycle_publisher, lifecycle_subscriber, LifecyclePublisher, LifecycleSubscriber};
 use crate::spec::BusSpec;
+use cordon_core::frame::Fleet;
+
 use crate::wire::{
-    split_id, Lifecycle, KIND_COORDINATOR, KIND_UAV, KIND_UGV, KIND_WORLD, STATE_ASSIGNING, STATE_EXITING, STATE_READY,
+    lifecycle_kind, split_id, Lifecycle, KIND_COORDINATOR, KIND_UAV, KIND_UGV, KIND_WORLD, STATE_ASSIGNING,
+    STATE_EXITING, STATE_READY,
 };
 
 /// Publishes this process's lifecycle announcements.
@@ -115,7 +118,7 @@ pub struct LifecycleWatch {
     agents: Vec<Option<Lifecycle>>,
     coordinator: Option<Lifecycle>,
     world: Option<Lifecycle>,
-    n_ugv: u32,
+    fleet: Fleet,
     dropped: Dropped,
     _node: Option<Node<ipc::Service>>,
 }
@@ -135,7 +138,7 @@ impl LifecycleWatch {
             agents: vec![None; spec.n_agents() as usize],
             coordinator: None,
             world: None,
-            n_ugv: spec.limits.n_ugv,
+            fleet: spec.shape.fleet,
             dropped: Dropped::default(),
             _node: None,
         })
@@ -159,13 +162,13 @@ impl LifecycleWatch {
         if l.pid == 0 {
             return Err("pid 0".into());
         }
-        let n = self.agents.len() as u32;
         match l.kind {
             KIND_UGV | KIND_UAV => {
-                if (l.kind == KIND_UGV) != (l.id < self.n_ugv) || l.id >= n {
+                let f = self.fleet;
+                if f.agent(l.id as usize).is_none_or(|a| lifecycle_kind(a.kind) != l.kind) {
                     return Err(format!(
-                        "kind {} with id {} (the run has {} UGVs, {n} agents)",
-                        l.kind, l.id, self.n_ugv
+                        "kind {} with id {} (the run has {} UGVs, {} UAVs)",
+                        l.kind, l.id, f.n_ugv, f.n_uav
                     ));
                 }
                 Ok(&mut self.agents[l.id as usize])

@@ -232,24 +232,6 @@ impl Limits {
         self.frame.max_nodes
     }
 
-    /// Lifecycle kind of agent `id` ([`crate::wire::KIND_UGV`] or [`crate::wire::KIND_UAV`]).
-    pub fn agent_kind(&self, id: u32) -> u32 {
-        if id < self.n_ugv {
-            crate::wire::KIND_UGV
-        } else {
-            crate::wire::KIND_UAV
-        }
-    }
-
-    /// Checks `id < n_agents`.
-    pub fn check_agent_id(&self, id: u32) -> Result<(), BusError> {
-        if id < self.n_agents() {
-            Ok(())
-        } else {
-            Err(BusError::InvalidSize { what: "agent id", detail: format!("{id} is not in 0..{}", self.n_agents()) })
-        }
-    }
-
     /// Approximate size of the world's frame data segment in bytes (payload only;
     /// iceoryx2 adds a small header per chunk).
     pub fn frame_segment_bytes(&self) -> usize {
@@ -311,14 +293,5 @@ mod tests {
         assert!(l.frame_segment_bytes() < 256 << 20, "{}", l.frame_segment_bytes());
         let small = Limits::new(20, 21).unwrap();
         assert!(small.frame_segment_bytes() < 1 << 20);
-    }
-
-    #[test]
-    fn agent_kinds() {
-        let l = Limits::new(2, 3).unwrap();
-        assert_eq!(l.agent_kind(1), crate::wire::KIND_UGV);
-        assert_eq!(l.agent_kind(2), crate::wire::KIND_UAV);
-        assert!(l.check_agent_id(4).is_ok());
-        assert!(l.check_agent_id(5).is_err());
     }
 }

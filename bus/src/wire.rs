@@ -152,6 +152,14 @@ pub const KIND_UAV: u32 = 1;
 pub const KIND_COORDINATOR: u32 = 2;
 /// [`Lifecycle::kind`] of the world.
 pub const KIND_WORLD: u32 = 3;
+
+/// The [`Lifecycle::kind`] of a vehicle.
+pub fn lifecycle_kind(kind: cordon_core::frame::Kind) -> u32 {
+    match kind {
+        cordon_core::frame::Kind::Ugv => KIND_UGV,
+        cordon_core::frame::Kind::Uav => KIND_UAV,
+    }
+}
 /// [`Lifecycle::state`]: the process has all its ports and waits for the first frame.
 pub const STATE_READY: u32 = 1;
 /// [`Lifecycle::state`]: the process is leaving.
