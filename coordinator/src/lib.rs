@@ -10,8 +10,9 @@ pub mod node;
 
 use cordon_core::assignment::{self, AssignError, Assignment};
 use cordon_core::frame::{Frame, Globals, Goals};
+use cordon_core::grid;
 use cordon_core::model::Model;
-use cordon_core::navigation::{global_log_beta, phi, ugv_terms};
+use cordon_core::navigation::{phi, ugv_gamma, NavTerms};
 use cordon_core::scenario::AssignmentKind;
 use cordon_core::switching::{mean, Phase};
 use cordon_core::V2;
@@ -151,16 +152,20 @@ impl Coordinator {
         let m = &self.model;
         let ugv_pos: Vec<V2> = frame.ugvs.iter().map(|v| v.pos).collect();
         let alive: Vec<bool> = frame.ugvs.iter().map(|v| v.alive).collect();
+        // Lost vehicles are still physical obstacles: B runs over every UGV; gamma over
+        // the live ones. Pairs through the spatial index (bit-identical to all pairs).
         let all = vec![true; ugv_pos.len()];
-        let mut t = ugv_terms(&ugv_pos, &self.goals.points, &alive, &m.ugv_nav);
-        // Lost vehicles are still physical obstacles: B runs over every UGV.
-        (t.log_beta, t.breaches) = global_log_beta(&ugv_pos, &all, &m.ugv_nav.shell, m.ugv_nav.length_unit);
+        let (shell, lu) = (&m.ugv_nav.shell, m.ugv_nav.length_unit);
+        let lists = grid::neighbour_lists(&ugv_pos, &all, shell, lu);
+        let gamma = ugv_gamma(&ugv_pos, &self.goals.points, &alive, lu);
+        let (log_beta, _) = grid::log_beta(&ugv_pos, &all, &lists, shell, lu);
+        let t = NavTerms { gamma, log_beta, breaches: 0 };
         let phi_g = phi(t.gamma, t.log_beta, m.ugv_nav.k);
         let uav_pos: Vec<V2> = frame.uavs.iter().map(|v| v.pos).collect();
         let ualive = vec![true; uav_pos.len()];
         let lu = m.uav.nav.length_unit;
         let gamma_a = m.formation.gamma(&uav_pos, lu, None);
-        let (log_beta_a, _) = global_log_beta(&uav_pos, &ualive, &m.uav.nav.shell, lu);
+        let (log_beta_a, _) = grid::global_log_beta(&uav_pos, &ualive, &m.uav.nav.shell, lu);
         let ybar = mean(frame.uavs.iter().filter(|v| v.alive).map(|v| v.pos)).y;
         self.phase = m.switching.next(self.phase, phi_g, fence_complete, ybar);
         Globals {

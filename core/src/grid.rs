@@ -206,12 +206,7 @@ pub fn global_log_beta(pos: &[V2], alive: &[bool], shell: &Shell, length_unit: f
 
 /// `navigation::ugv_terms` from precomputed neighbour lists: the same terms, bit for bit.
 pub fn ugv_terms(pos: &[V2], goals: &[V2], alive: &[bool], lists: &NeighbourLists, p: &NavParams) -> NavTerms {
-    let mut gamma = 0.0;
-    for i in 0..pos.len() {
-        if alive[i] {
-            gamma += ((pos[i] - goals[i]) / p.length_unit).norm_squared();
-        }
-    }
+    let gamma = crate::navigation::ugv_gamma(pos, goals, alive, p.length_unit);
     let (log_beta, breaches) = log_beta(pos, alive, lists, &p.shell, p.length_unit);
     NavTerms { gamma, log_beta, breaches }
 }

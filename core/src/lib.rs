@@ -21,6 +21,7 @@ pub mod flocking;
 pub mod frame;
 pub mod geometry;
 pub mod grid;
+pub mod index;
 pub mod init;
 pub mod metrics;
 pub mod model;

@@ -2,6 +2,7 @@
 //! distance travelled, sweep times, coverage, detection.
 
 use crate::frame::{AgentId, Globals, Goals, Vehicle};
+use crate::index::{closest_pair_distance2, Grid};
 use crate::init::InitialState;
 use crate::model::Model;
 use crate::switching::Phase;
@@ -49,7 +50,8 @@ pub struct Metrics {
     pub min_ugv_separation_m: f64,
     /// Times a UGV pair went from r >= R to r < R (the shell was breached).
     pub shell_breaches: u64,
-    breached: Vec<bool>,
+    /// The UGV pairs (i < j) inside R on the latest observed tick, ascending.
+    breached: Vec<(u32, u32)>,
     pub ugv_distance_m: f64,
     pub uav_distance_m: f64,
     pub coverage: Vec<f64>,
@@ -64,7 +66,6 @@ pub struct Metrics {
 
 impl Metrics {
     pub fn new(model: &Model, init: &InitialState) -> Self {
-        let n = init.ugv_pos.len();
         Metrics {
             initial_ugv: init.ugv_pos.clone(),
             assignment_total_m: None,
@@ -76,7 +77,7 @@ impl Metrics {
             current_min_sep_m: f64::INFINITY,
             min_ugv_separation_m: f64::INFINITY,
             shell_breaches: 0,
-            breached: vec![false; n * n.saturating_sub(1) / 2],
+            breached: Vec::new(),
             ugv_distance_m: 0.0,
             uav_distance_m: 0.0,
             coverage: vec![0.0; model.partition.columns.len()],
@@ -95,23 +96,29 @@ impl Metrics {
         self.go_time_lower_bound_s = Some(d.iter().copied().fold(0.0, f64::max) / model.scenario.ugv.max_speed);
     }
 
-    /// Called with tick t's globals and UGV states before integrating.
+    /// Called with tick t's globals and UGV states before integrating. The minimum
+    /// separation is exactly the smallest pairwise distance of every UGV (lost ones are
+    /// obstacles too) and the breaches are the pairs that went inside R, both through the
+    /// spatial index: O(N) at bounded density, the same numbers as comparing every pair.
     pub fn observe(&mut self, _tick: u64, t: f64, g: &Globals, ugvs: &[Vehicle], model: &Model) {
         let r = model.scenario.ugv.protected_radius;
-        let mut min2 = f64::INFINITY;
-        let mut k = 0;
-        for i in 0..ugvs.len() {
-            for j in (i + 1)..ugvs.len() {
-                let d2 = (ugvs[i].pos - ugvs[j].pos).norm_squared();
-                min2 = min2.min(d2);
-                let inside = d2 < r * r;
-                if inside && !self.breached[k] {
-                    self.shell_breaches += 1;
+        let pos: Vec<V2> = ugvs.iter().map(|v| v.pos).collect();
+        let min2 = closest_pair_distance2(&pos, |_| true, model.scenario.ugv.sensing_zone).unwrap_or(f64::INFINITY);
+        let grid = Grid::build(&pos, |_| true, r);
+        let mut inside = Vec::new();
+        let mut near = Vec::new();
+        for e in grid.entries() {
+            let i = e.id as usize;
+            grid.near(pos[i], r, &mut near);
+            for &j in near.iter().filter(|&&j| j > i) {
+                if (pos[i] - pos[j]).norm_squared() < r * r {
+                    inside.push((i as u32, j as u32));
                 }
-                self.breached[k] = inside;
-                k += 1;
             }
         }
+        inside.sort_unstable();
+        self.shell_breaches += inside.iter().filter(|p| self.breached.binary_search(p).is_err()).count() as u64;
+        self.breached = inside;
         self.current_min_sep_m = min2.sqrt();
         self.min_ugv_separation_m = self.min_ugv_separation_m.min(self.current_min_sep_m);
         if g.phase != self.last_phase {

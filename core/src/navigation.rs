@@ -143,14 +143,20 @@ pub(crate) fn add_pair(b: &mut f64, breaches: &mut u32, dm: V2, shell: &Shell, l
     }
 }
 
-/// Global UGV terms: gamma = sum_i |x^_i - x^_di|^2 and B (DESIGN 2.2).
-pub fn ugv_terms(pos: &[V2], goals: &[V2], alive: &[bool], p: &NavParams) -> NavTerms {
+/// gamma = sum_i |x^_i - x^_di|^2 over the live UGVs (scaled, DESIGN 2.2), in id order.
+pub fn ugv_gamma(pos: &[V2], goals: &[V2], alive: &[bool], length_unit: f64) -> f64 {
     let mut gamma = 0.0;
     for i in 0..pos.len() {
         if alive[i] {
-            gamma += ((pos[i] - goals[i]) / p.length_unit).norm_squared();
+            gamma += ((pos[i] - goals[i]) / length_unit).norm_squared();
         }
     }
+    gamma
+}
+
+/// Global UGV terms: gamma = sum_i |x^_i - x^_di|^2 and B (DESIGN 2.2).
+pub fn ugv_terms(pos: &[V2], goals: &[V2], alive: &[bool], p: &NavParams) -> NavTerms {
+    let gamma = ugv_gamma(pos, goals, alive, p.length_unit);
     let (log_beta, breaches) = global_log_beta(pos, alive, &p.shell, p.length_unit);
     NavTerms { gamma, log_beta, breaches }
 }

@@ -13,8 +13,14 @@ use crate::geometry::{Segment, V2};
 /// - UAV j sees it when the UAVs are active and `p0` is inside j's square footprint of
 ///   side `footprint`;
 /// - a UGV wins over a UAV of the same tick; the lowest index wins.
+///
+/// `near` optionally narrows the UGVs to check to a superset of those within
+/// `range + |p1 - p0|` of `p0` (ascending ids, e.g. from [`crate::index::Grid::near`]):
+/// no other UGV's rays can reach the segment, so the answer is the same.
+#[allow(clippy::too_many_arguments)]
 pub fn detect(
     ugvs: &[Vehicle],
+    near: Option<&[usize]>,
     uavs: &[Vehicle],
     p0: V2,
     p1: Option<V2>,
@@ -24,7 +30,12 @@ pub fn detect(
 ) -> Option<AgentId> {
     if let Some(p1) = p1 {
         let seg = Segment::new(p0, p1);
-        if let Some(i) = ugvs.iter().position(|v| v.alive && rays_hit(v.pos, range, &seg)) {
+        let hit = |i: usize| ugvs.get(i).is_some_and(|v| v.alive && rays_hit(v.pos, range, &seg));
+        let first = match near {
+            Some(ids) => ids.iter().copied().find(|&i| hit(i)),
+            None => (0..ugvs.len()).find(|&i| hit(i)),
+        };
+        if let Some(i) = first {
             return Some(AgentId::ugv(i));
         }
     }

@@ -31,7 +31,7 @@ pub fn recompute(run: &Run, model: &Model) -> Option<Detection> {
     for (i, k) in run.ticks.iter().enumerate() {
         let p1 = run.ticks.get(i + 1).map(|next| next.target);
         if let Some(agent) =
-            detect(&k.frame.ugvs, &k.frame.uavs, k.target, p1, k.globals.phase.uavs_active(), range, fw)
+            detect(&k.frame.ugvs, None, &k.frame.uavs, k.target, p1, k.globals.phase.uavs_active(), range, fw)
         {
             return Some(Detection {
                 agent,

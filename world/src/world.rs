@@ -2,6 +2,7 @@
 
 use cordon_core::coverage::Coverage;
 use cordon_core::frame::{AgentId, Frame, Globals, Goals, Kind, Vehicle};
+use cordon_core::index::Grid;
 use cordon_core::init::InitialState;
 use cordon_core::metrics::{Detection, Fault, Metrics};
 use cordon_core::model::Model;
@@ -204,14 +205,20 @@ impl World {
         let p0 = self.target.pos;
         let active_uavs: Vec<V2> =
             if active { self.uavs.iter().filter(|v| v.alive).map(|v| v.pos).collect() } else { Vec::new() };
+        // Only UGVs within reach of the target's motion can see it (the index).
         let range = m.scenario.ugv.detection_range;
+        let reach = range + 2.0 * m.scenario.target.speed * dt;
         let ugvs = &self.ugvs;
-        let p1 = self
-            .target
-            .step(dt, &active_uavs, &m.target, |seg| ugvs.iter().any(|v| v.alive && rays_hit(v.pos, range, seg)));
+        let pos: Vec<V2> = ugvs.iter().map(|v| v.pos).collect();
+        let grid = Grid::build(&pos, |i| ugvs[i].alive, reach);
+        let mut near = Vec::new();
+        grid.near(p0, reach, &mut near);
+        let p1 = self.target.step(dt, &active_uavs, &m.target, |seg| {
+            near.iter().any(|&i| ugvs[i].alive && rays_hit(ugvs[i].pos, range, seg))
+        });
         if self.metrics.detection.is_none() {
             let fw = m.scenario.uav.footprint_width;
-            if let Some(agent) = detect(&self.ugvs, &self.uavs, p0, Some(p1), active, range, fw) {
+            if let Some(agent) = detect(&self.ugvs, Some(&near), &self.uavs, p0, Some(p1), active, range, fw) {
                 self.metrics.detection = Some(Detection {
                     agent,
                     time_s: t,
