@@ -1,22 +1,36 @@
 //! # cordon-agent
 //!
-//! One vehicle's control step (DESIGN 2.2, 2.3, 3): from the world's frame, its
-//! neighbours (r < eps) and — in `comm.nav = "central"` — the coordinator's globals of
-//! the same tick. The `cordon-agent` process and the in-process runner both call
-//! [`Agent::step`]; there is no second copy of the math.
+//! One vehicle's control step (DESIGN 2.2, 2.3, 3): from its own state, the vehicles of
+//! its kind around it ([`Observation`]) and — in `comm.nav = "central"` — the
+//! coordinator's globals of the same tick. The `cordon-agent` process ([`node`]) and the
+//! in-process runner both call [`Agent::step`]; there is no second copy of the math.
 
 pub mod faults;
 pub mod node;
 pub mod perception;
 
 use cordon_core::flocking::{guidance, uav_accel, Formation};
-use cordon_core::frame::{AgentId, Frame, Globals, Kind};
+use cordon_core::frame::{AgentId, Globals, Kind, Vehicle};
 use cordon_core::model::Model;
 use cordon_core::navigation::{neighbour_terms, ugv_velocity, NavMode, NavTerms};
-use cordon_core::switching::mean;
+use cordon_core::switching::{mean, Phase};
 use cordon_core::V2;
 
 use perception::Perception;
+
+/// What an agent is given on one tick.
+#[derive(Debug, Clone, Copy)]
+pub struct Observation<'a> {
+    pub tick: u64,
+    /// frame(t)'s phase: the coordinator's decision of the previous tick.
+    pub frame_phase: Phase,
+    /// The agent's own state (exact).
+    pub me: Vehicle,
+    /// The vehicles of its kind around it, `(number within the kind, state)`, ascending:
+    /// at least every one within [`Agent::radius`] (UAVs: all of them); it may include
+    /// the agent itself and vehicles farther away.
+    pub around: &'a [(usize, Vehicle)],
+}
 
 /// One vehicle's controller.
 #[derive(Debug, Clone)]
@@ -39,24 +53,34 @@ impl Agent {
         self.model.nav_mode == NavMode::Central
     }
 
-    /// The control of tick `frame.tick`: a velocity [m/s] for a UGV, an acceleration
-    /// [m/s^2] for a UAV. `globals` must be of the same tick when `needs_globals()`;
-    /// `goal` is this UGV's goal (ignored for UAVs).
-    pub fn step(&mut self, frame: &Frame, globals: Option<&Globals>, goal: V2) -> V2 {
+    /// How far around itself (metres) the agent must be given the vehicles of its kind;
+    /// None: all of them (the UAVs fly in formation with every other UAV).
+    pub fn radius(&self) -> Option<f64> {
+        let s = &self.model.scenario;
         match self.kind {
-            Kind::Ugv => self.ugv(frame, globals, goal),
-            Kind::Uav => self.uav(frame, globals),
+            Kind::Ugv => Some(self.perception.radius(s.ugv.sensing_zone, s.ugv.max_speed, s.run.dt)),
+            Kind::Uav => None,
         }
     }
 
-    fn ugv(&mut self, frame: &Frame, globals: Option<&Globals>, goal: V2) -> V2 {
-        let seen = self.perception.perceive(self.id, &frame.ugvs);
+    /// The control of tick `obs.tick`: a velocity [m/s] for a UGV, an acceleration
+    /// [m/s^2] for a UAV. `globals` must be of the same tick when `needs_globals()`;
+    /// `goal` is this UGV's goal (ignored for UAVs).
+    pub fn step(&mut self, obs: &Observation, globals: Option<&Globals>, goal: V2) -> V2 {
+        match self.kind {
+            Kind::Ugv => self.ugv(obs, globals, goal),
+            Kind::Uav => self.uav(obs, globals),
+        }
+    }
+
+    fn ugv(&mut self, obs: &Observation, globals: Option<&Globals>, goal: V2) -> V2 {
+        let seen = self.perception.perceive(obs.tick, obs.me, self.id, obs.around);
         let m = &self.model;
-        let me = frame.ugvs[self.id];
+        let me = obs.me;
         if !me.alive {
             return V2::zeros();
         }
-        let others = seen.iter().enumerate().filter(|(_, s)| s.visible).map(|(j, s)| (j, s.pos));
+        let others = seen.iter().map(|s| (s.id, s.vehicle.pos));
         let nb = neighbour_terms(self.id, me.pos, others, &m.ugv_nav.shell, m.ugv_nav.length_unit);
         let global = match (m.nav_mode, globals) {
             (NavMode::Central, Some(g)) => Some(NavTerms { gamma: g.gamma, log_beta: g.log_beta, breaches: 0 }),
@@ -65,33 +89,37 @@ impl Agent {
         ugv_velocity(me.pos, goal, &nb, global.as_ref(), &m.ugv_nav, m.scenario.ugv.max_speed)
     }
 
-    fn uav(&mut self, frame: &Frame, globals: Option<&Globals>) -> V2 {
-        let seen = self.perception.perceive(self.id, &frame.uavs);
+    fn uav(&mut self, obs: &Observation, globals: Option<&Globals>) -> V2 {
+        let seen = self.perception.perceive(obs.tick, obs.me, self.id, obs.around);
         let m = &self.model;
         let (phase, global) = match (m.nav_mode, globals) {
             (NavMode::Central, Some(g)) => {
                 (g.phase, Some(NavTerms { gamma: g.gamma_a, log_beta: g.log_beta_a, breaches: 0 }))
             }
-            _ => (frame.phase, None),
+            _ => (obs.frame_phase, None),
         };
         if !phase.uavs_active() {
             return V2::zeros();
         }
         let sweep = m.switching.sweep(phase).or(m.switching.columns.last());
         let Some(sweep) = sweep else { return V2::zeros() };
-        let pos: Vec<V2> = seen.iter().map(|s| s.pos).collect();
-        let vel: Vec<V2> = seen.iter().map(|s| s.vel).collect();
-        let mean_x = mean(seen.iter().filter(|s| s.visible).map(|s| s.pos)).x;
+        // Every UAV by its number; the ones not seen drop out of the terms.
+        let n = m.n_uav();
+        let mut pos = vec![obs.me.pos; n];
+        let mut vel = vec![obs.me.vel; n];
+        let mut visible = vec![false; n];
+        for s in seen.iter().filter(|s| s.id < n) {
+            (pos[s.id], vel[s.id], visible[s.id]) = (s.vehicle.pos, s.vehicle.vel, true);
+        }
+        let mean_x = mean(seen.iter().map(|s| s.vehicle.pos)).x;
         let l = guidance(sweep.centre_x, sweep.direction, mean_x, &m.uav);
         let lu = m.uav.nav.length_unit;
-        let visible = seen.iter().enumerate().filter(|(_, s)| s.visible).map(|(j, s)| (j, s.pos));
-        let nb = neighbour_terms(self.id, pos[self.id], visible, &m.uav.nav.shell, lu);
+        let nb = neighbour_terms(self.id, obs.me.pos, seen.iter().map(|s| (s.id, s.vehicle.pos)), &m.uav.nav.shell, lu);
         // Formation edges to vehicles this agent cannot see drop out of its terms.
-        let formation = if self.perception.is_perfect() {
+        let formation = if visible.iter().all(|v| *v) {
             std::borrow::Cow::Borrowed(&m.formation)
         } else {
-            let edges =
-                m.formation.edges.iter().copied().filter(|&(a, b, _)| seen[a].visible && seen[b].visible).collect();
+            let edges = m.formation.edges.iter().copied().filter(|&(a, b, _)| visible[a] && visible[b]).collect();
             std::borrow::Cow::Owned(Formation { edges })
         };
         uav_accel(self.id, &pos, &vel, &formation, &nb, global.as_ref(), l, &m.uav)

@@ -18,7 +18,9 @@ use cordon_core::model::Model;
 use cordon_core::V2;
 
 use crate::faults::Fault;
-use crate::Agent;
+use crate::{Agent, Observation};
+use cordon_core::frame::Vehicle;
+use cordon_core::index::ugv_index;
 
 /// Why an agent process stopped before the stop frame.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -116,7 +118,18 @@ pub fn run(model: &Model, spec: &BusSpec, agent: AgentId, opts: &Options) -> Res
         } else {
             V2::zeros()
         };
-        let mut u = me.step(&frame, globals.as_ref(), goal);
+        let around: Vec<(usize, Vehicle)> = match agent.kind {
+            Kind::Ugv => {
+                let mut near = Vec::new();
+                let own = frame.ugvs[agent.index].pos;
+                ugv_index(model, &frame).near(own, me.radius().unwrap_or(f64::INFINITY), &mut near);
+                near.iter().map(|&j| (j, frame.ugvs[j])).collect()
+            }
+            Kind::Uav => frame.uavs.iter().copied().enumerate().collect(),
+        };
+        let own = *frame.vehicle(agent).ok_or(NodeError::NoGoal { agent, generation: 0 })?;
+        let obs = Observation { tick, frame_phase: frame.phase, me: own, around: &around };
+        let mut u = me.step(&obs, globals.as_ref(), goal);
         match opts.fault {
             Some(Fault::Nan(n)) if tick >= n => u = V2::new(f64::NAN, f64::NAN),
             Some(Fault::TooFast(n)) if tick >= n => u *= 1000.0,

@@ -1,21 +1,33 @@
-//! What an agent sees of its neighbours (`comm.delay_ticks`, `comm.drop_prob`,
-//! `comm.range`, DESIGN 4): stale, dropped and range-limited copies of the other
-//! vehicles of its own kind. Its own state is always exact. Seeded per agent
-//! (`Stream::Comm` + the agent's bus id), so a run is deterministic in one process or
-//! in many.
+//! What an agent sees of the other vehicles of its kind (`comm.delay_ticks`,
+//! `comm.drop_prob`, `comm.range`, DESIGN 4), from the vehicles *around it* only: stale,
+//! dropped and range-limited copies. Its own state is always exact.
+//!
+//! - delay d: vehicle j is seen where it was d ticks ago;
+//! - drop p: each tick, agent i's update of j is lost with probability p, decided by a
+//!   pure hash of (seed, i, j, tick) (`cordon_core::rng::hashed_uniform`), so the
+//!   decision never depends on which other vehicles were looked at or in what order;
+//!   the last update received is kept: the newest tick t' <= t whose update arrived,
+//!   looked back at most [`LOOKBACK`] ticks (beyond that j is not seen);
+//! - range: j is seen only within `range` of the agent's own (exact) position.
+//!
+//! The agent keeps the vehicles around it of the last `d + LOOKBACK` ticks (only with
+//! a delay or drops): memory O(neighbours x (d + LOOKBACK)), work O(neighbours) a tick.
+//! The caller must pass every vehicle within [`Perception::radius`] of the agent.
 
 use cordon_core::frame::Vehicle;
-use cordon_core::rng::{Rng, Stream};
+use cordon_core::rng::{hashed_uniform, Stream};
 use cordon_core::scenario::Comm;
-use cordon_core::V2;
 use std::collections::VecDeque;
 
-/// One other vehicle as perceived: position, velocity, visible.
+/// How far back a dropped update is replaced by an earlier one, ticks.
+pub const LOOKBACK: usize = 32;
+
+/// One other vehicle as perceived.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Seen {
-    pub pos: V2,
-    pub vel: V2,
-    pub visible: bool,
+    /// The vehicle's number within its kind.
+    pub id: usize,
+    pub vehicle: Vehicle,
 }
 
 /// The perception filter of one agent.
@@ -24,20 +36,22 @@ pub struct Perception {
     delay: usize,
     drop_prob: f64,
     range: f64,
-    history: VecDeque<Vec<Vehicle>>,
-    last: Vec<Option<Vehicle>>,
-    rng: Rng,
+    seed: u64,
+    /// The agent's fleet number (the drop hash's key).
+    me: u64,
+    /// The vehicles around the agent on the latest ticks, newest last (ascending ids).
+    history: VecDeque<Vec<(usize, Vehicle)>>,
 }
 
 impl Perception {
-    pub fn new(comm: &Comm, seed: u64, bus_id: u32) -> Self {
+    pub fn new(comm: &Comm, seed: u64, number: u32) -> Self {
         Perception {
             delay: comm.delay_ticks as usize,
             drop_prob: comm.drop_prob,
             range: comm.range,
+            seed,
+            me: u64::from(number),
             history: VecDeque::new(),
-            last: Vec::new(),
-            rng: Rng::new(seed, Stream::Comm, bus_id as u64),
         }
     }
 
@@ -46,37 +60,60 @@ impl Perception {
         self.delay == 0 && self.drop_prob == 0.0 && self.range == f64::INFINITY
     }
 
-    /// Perceive `group` (this tick's true states of the agent's own kind) as agent `me`.
-    pub fn perceive(&mut self, me: usize, group: &[Vehicle]) -> Vec<Seen> {
-        if self.is_perfect() {
-            return group.iter().map(|v| Seen { pos: v.pos, vel: v.vel, visible: true }).collect();
+    /// How far around itself (metres) the agent must be given the other vehicles so that
+    /// every one it can see is among them: the law's own reach `reach`, and — with a
+    /// delay or drops — as far as a vehicle at top speed `speed` (m/s) could have moved
+    /// over the ticks it may look back (`dt` s each).
+    pub fn radius(&self, reach: f64, speed: f64, dt: f64) -> f64 {
+        let back = if self.delay == 0 && self.drop_prob == 0.0 { 0 } else { self.delay + LOOKBACK };
+        reach.min(self.range) + 2.0 * speed * dt * back as f64
+    }
+
+    /// Perceive, on `tick`, the vehicles `around` the agent (its kind, ascending ids,
+    /// itself included or not) as the agent at `own` (exact position). Returns the ones
+    /// it sees, ascending ids.
+    pub fn perceive(&mut self, tick: u64, own: Vehicle, me: usize, around: &[(usize, Vehicle)]) -> Vec<Seen> {
+        let visible = |v: &Vehicle| (v.pos - own.pos).norm() <= self.range;
+        if self.delay == 0 && self.drop_prob == 0.0 {
+            return around
+                .iter()
+                .filter(|(j, v)| *j == me || visible(v))
+                .map(|&(id, vehicle)| Seen { id, vehicle: if id == me { own } else { vehicle } })
+                .collect();
         }
-        self.history.push_back(group.to_vec());
-        while self.history.len() > self.delay + 1 {
+        self.history.push_back(around.to_vec());
+        while self.history.len() > self.delay + LOOKBACK + 1 {
             self.history.pop_front();
         }
-        // the oldest kept frame is `delay` ticks old (or the first frame, early on)
-        let delayed = &self.history[0];
-        if self.last.len() != group.len() {
-            self.last = vec![None; group.len()];
-        }
-        let own = group[me].pos;
-        let mut out = Vec::with_capacity(group.len());
-        for (j, truth) in group.iter().enumerate() {
+        // history[newest - k] holds the vehicles around on tick - k
+        let newest = self.history.len() - 1;
+        let at = |k: usize| -> Option<&Vec<(usize, Vehicle)>> { newest.checked_sub(k).map(|i| &self.history[i]) };
+        let lookup =
+            |list: &Vec<(usize, Vehicle)>, j: usize| list.binary_search_by_key(&j, |e| e.0).ok().map(|i| list[i].1);
+        let mut out = Vec::new();
+        // candidates: every vehicle around on a tick whose state an update may carry
+        let mut ids: Vec<usize> = self.history.iter().flat_map(|l| l.iter().map(|e| e.0)).collect();
+        ids.sort_unstable();
+        ids.dedup();
+        for j in ids {
             if j == me {
-                out.push(Seen { pos: truth.pos, vel: truth.vel, visible: true });
+                out.push(Seen { id: j, vehicle: own });
                 continue;
             }
-            let dropped = self.drop_prob > 0.0 && self.rng.uniform() < self.drop_prob;
-            if !dropped {
-                self.last[j] = delayed.get(j).copied();
-            }
-            match self.last[j] {
-                Some(v) if (v.pos - own).norm() <= self.range => {
-                    out.push(Seen { pos: v.pos, vel: v.vel, visible: true })
-                }
-                Some(v) => out.push(Seen { pos: v.pos, vel: v.vel, visible: false }),
-                None => out.push(Seen { pos: truth.pos, vel: truth.vel, visible: false }),
+            // the newest tick whose update of j arrived, looking back at most LOOKBACK ticks
+            let received = (0..=LOOKBACK).find(|&k| {
+                let t = tick.checked_sub(k as u64);
+                t.is_some_and(|t| {
+                    !(self.drop_prob > 0.0
+                        && hashed_uniform(self.seed, Stream::Drop, self.me, j as u64, t) < self.drop_prob)
+                })
+            });
+            // that update carries j's state `delay` ticks before it was sent (the oldest
+            // kept tick early in the run)
+            let Some(k) = received else { continue };
+            let Some(list) = at((k + self.delay).min(newest)) else { continue };
+            if let Some(v) = lookup(list, j).filter(|v| visible(v)) {
+                out.push(Seen { id: j, vehicle: v });
             }
         }
         out
@@ -87,40 +124,58 @@ impl Perception {
 mod tests {
     use super::*;
     use cordon_core::scenario::Nav;
+    use cordon_core::V2;
 
     fn comm(delay: u32, drop: f64, range: f64) -> Comm {
         Comm { nav: Nav::Central, delay_ticks: delay, drop_prob: drop, range }
     }
 
-    fn group(x: f64) -> Vec<Vehicle> {
-        vec![
-            Vehicle { pos: V2::new(0.0, 0.0), vel: V2::zeros(), alive: true },
-            Vehicle { pos: V2::new(x, 0.0), vel: V2::zeros(), alive: true },
-        ]
+    fn v(x: f64) -> Vehicle {
+        Vehicle { pos: V2::new(x, 0.0), vel: V2::zeros(), alive: true }
+    }
+
+    fn around(x: f64) -> Vec<(usize, Vehicle)> {
+        vec![(0, v(0.0)), (1, v(x))]
+    }
+
+    fn seen_x(s: &[Seen]) -> Option<f64> {
+        s.iter().find(|s| s.id == 1).map(|s| s.vehicle.pos.x)
     }
 
     #[test]
     fn delay_shows_old_positions_and_range_hides_far_ones() {
         let mut p = Perception::new(&comm(2, 0.0, f64::INFINITY), 1, 0);
-        assert_eq!(p.perceive(0, &group(1.0))[1].pos.x, 1.0);
-        assert_eq!(p.perceive(0, &group(2.0))[1].pos.x, 1.0);
-        assert_eq!(p.perceive(0, &group(3.0))[1].pos.x, 1.0);
-        assert_eq!(p.perceive(0, &group(4.0))[1].pos.x, 2.0);
+        let xs: Vec<Option<f64>> = (0..4).map(|t| seen_x(&p.perceive(t, v(0.0), 0, &around(t as f64 + 1.0)))).collect();
+        assert_eq!(xs, vec![Some(1.0), Some(1.0), Some(1.0), Some(2.0)]);
         let mut r = Perception::new(&comm(0, 0.0, 10.0), 1, 0);
-        assert!(r.perceive(0, &group(5.0))[1].visible);
-        assert!(!r.perceive(0, &group(15.0))[1].visible);
+        assert!(seen_x(&r.perceive(0, v(0.0), 0, &around(5.0))).is_some());
+        assert!(seen_x(&r.perceive(1, v(0.0), 0, &around(15.0))).is_none());
+        let perfect = Perception::new(&comm(0, 0.0, f64::INFINITY), 1, 0);
+        assert!(perfect.is_perfect());
+        assert_eq!(perfect.radius(200.0, 11.0, 0.05), 200.0);
+        assert!(p.radius(200.0, 11.0, 0.05) > 200.0 + 2.0 * 11.0 * 0.05 * 30.0);
     }
 
     #[test]
-    fn drops_keep_the_last_value_and_are_seeded() {
-        let run = |seed| {
+    fn drops_keep_the_last_update_and_do_not_depend_on_the_order_of_looking() {
+        let run = |seed, with_third: bool| {
             let mut p = Perception::new(&comm(0, 0.5, f64::INFINITY), seed, 3);
-            (0..200).map(|i| p.perceive(0, &group(i as f64))[1].pos.x).collect::<Vec<f64>>()
+            (0..200u64)
+                .map(|t| {
+                    let mut a = around(t as f64);
+                    if with_third {
+                        a.push((2, v(-(t as f64))));
+                    }
+                    seen_x(&p.perceive(t, v(0.0), 0, &a))
+                })
+                .collect::<Vec<Option<f64>>>()
         };
-        let a = run(1);
-        assert_eq!(a, run(1));
-        assert_ne!(a, run(2));
-        let stale = a.iter().enumerate().filter(|(i, x)| **x != *i as f64).count();
+        let a = run(1, false);
+        assert_eq!(a, run(1, false));
+        assert_eq!(a, run(1, true), "another vehicle in view changes nothing about vehicle 1");
+        assert_ne!(a, run(2, false));
+        let stale = a.iter().enumerate().filter(|(t, x)| **x != Some(*t as f64)).count();
         assert!(stale > 50 && stale < 150, "{stale}");
+        assert!(a.iter().all(|x| x.is_some()), "0.5^33: never lost for good here");
     }
 }

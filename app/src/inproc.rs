@@ -4,12 +4,18 @@
 //!
 //! ```text
 //! tick t: frame(t) = world.frame() -> globals(t) = coordinator.step(frame(t))
-//!         -> control_i(t) = agent_i.step(frame(t), globals(t)) -> world.step(globals(t), controls(t))
+//!         -> control_i(t) = agent_i.step(what i sees of frame(t), globals(t)) -> world.step(globals(t), controls(t))
 //! ```
+//!
+//! A UGV agent is given the UGVs around it from the spatial index of frame(t) (cells of
+//! side `ugv.sensing_zone`, `cordon_core::index::Grid`), the very index the world
+//! process publishes with each frame; a UAV agent every UAV.
 
-use cordon_agent::Agent;
+use cordon_agent::{Agent, Observation};
 use cordon_coordinator::Coordinator;
 use cordon_core::frame::AgentId;
+use cordon_core::frame::Vehicle;
+use cordon_core::index::ugv_index;
 use cordon_core::init::initial_state;
 use cordon_core::model::Model;
 
@@ -34,6 +40,8 @@ pub fn run(
     let goals = coordinator.assign(&world.frame())?.clone();
     world.set_goals(&goals);
     let mut controls = Controls::zeros(model.n_ugv(), model.n_uav());
+    let mut near = Vec::new();
+    let mut around: Vec<(usize, Vehicle)> = Vec::new();
     loop {
         let frame = world.frame();
         let globals = coordinator.step(&frame);
@@ -41,13 +49,20 @@ pub fn run(
             world.set_goals(coordinator.goals());
         }
         let goals = world.goals().clone();
+        let grid = ugv_index(model, &frame);
         for (i, a) in ugvs.iter_mut().enumerate() {
-            let g = a.needs_globals().then_some(&globals);
-            controls.ugv[i] = a.step(&frame, g, goals.points[i]);
+            let me = frame.ugvs[i];
+            grid.near(me.pos, a.radius().unwrap_or(f64::INFINITY), &mut near);
+            around.clear();
+            around.extend(near.iter().map(|&j| (j, frame.ugvs[j])));
+            let obs = Observation { tick: frame.tick, frame_phase: frame.phase, me, around: &around };
+            controls.ugv[i] = a.step(&obs, a.needs_globals().then_some(&globals), goals.points[i]);
         }
+        around.clear();
+        around.extend(frame.uavs.iter().copied().enumerate());
         for (i, a) in uavs.iter_mut().enumerate() {
-            let g = a.needs_globals().then_some(&globals);
-            controls.uav[i] = a.step(&frame, g, cordon_core::V2::zeros());
+            let obs = Observation { tick: frame.tick, frame_phase: frame.phase, me: frame.uavs[i], around: &around };
+            controls.uav[i] = a.step(&obs, a.needs_globals().then_some(&globals), cordon_core::V2::zeros());
         }
         let target = world.target_pos();
         let done = world.step(&globals, &controls);

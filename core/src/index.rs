@@ -136,6 +136,14 @@ impl Grid {
     }
 }
 
+/// The spatial index of frame(t)'s UGVs, every one of them (lost ones are obstacles),
+/// in cells of side `ugv.sensing_zone`: what the world process publishes with the frame
+/// and what the in-process runner queries.
+pub fn ugv_index(model: &crate::model::Model, frame: &crate::frame::Frame) -> Grid {
+    let pos: Vec<V2> = frame.ugvs.iter().map(|v| v.pos).collect();
+    Grid::build(&pos, |_| true, model.scenario.ugv.sensing_zone)
+}
+
 /// The smallest squared distance between two of the points `i` with `include(i)`
 /// (metres^2), exactly what comparing every pair gives, or None with fewer than two.
 /// Grids of side `hint`, `2 hint`, `4 hint`, ... until one holds a pair within its side:

@@ -2,7 +2,8 @@
 //! distance travelled, sweep times, coverage, detection.
 
 use crate::frame::{AgentId, Globals, Goals, Vehicle};
-use crate::index::{closest_pair_distance2, Grid};
+use crate::grid::neighbour_lists;
+use crate::index::closest_pair_distance2;
 use crate::init::InitialState;
 use crate::model::Model;
 use crate::switching::Phase;
@@ -103,18 +104,23 @@ impl Metrics {
     pub fn observe(&mut self, _tick: u64, t: f64, g: &Globals, ugvs: &[Vehicle], model: &Model) {
         let r = model.scenario.ugv.protected_radius;
         let pos: Vec<V2> = ugvs.iter().map(|v| v.pos).collect();
-        let min2 = closest_pair_distance2(&pos, |_| true, model.scenario.ugv.sensing_zone).unwrap_or(f64::INFINITY);
-        let grid = Grid::build(&pos, |_| true, r);
+        let all = vec![true; pos.len()];
+        // the pairs within eps (R < eps): the closest pair is among them if there is one
+        let lists = neighbour_lists(&pos, &all, &model.ugv_nav.shell, model.ugv_nav.length_unit);
+        let mut min2 = f64::INFINITY;
         let mut inside = Vec::new();
-        let mut near = Vec::new();
-        for e in grid.entries() {
-            let i = e.id as usize;
-            grid.near(pos[i], r, &mut near);
-            for &j in near.iter().filter(|&&j| j > i) {
-                if (pos[i] - pos[j]).norm_squared() < r * r {
+        for i in 0..pos.len() {
+            for &j in lists.of(i).iter().filter(|&&j| j > i) {
+                let d2 = (pos[i] - pos[j]).norm_squared();
+                min2 = min2.min(d2);
+                if d2 < r * r {
                     inside.push((i as u32, j as u32));
                 }
             }
+        }
+        if lists.total() == 0 {
+            let eps = model.scenario.ugv.sensing_zone;
+            min2 = closest_pair_distance2(&pos, |_| true, 2.0 * eps).unwrap_or(f64::INFINITY);
         }
         inside.sort_unstable();
         self.shell_breaches += inside.iter().filter(|p| self.breached.binary_search(p).is_err()).count() as u64;

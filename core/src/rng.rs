@@ -25,6 +25,19 @@ pub enum Stream {
     Target = 3,
     /// Per-agent communication noise; the agent id is added.
     Comm = 1000,
+    /// Dropped neighbour updates ([`hashed_uniform`]).
+    Drop = 1001,
+}
+
+/// A uniform number in [0, 1) that is a pure function of its arguments (no state):
+/// draws that must not depend on the order in which they are made, e.g. whether agent
+/// `a`'s update of vehicle `b` on tick `t` is dropped.
+pub fn hashed_uniform(seed: u64, stream: Stream, a: u64, b: u64, t: u64) -> f64 {
+    let mut x = seed ^ (stream as u64).wrapping_mul(0xD1B5_4A32_D192_ED03);
+    x ^= splitmix(&mut a.clone()).rotate_left(17);
+    x ^= splitmix(&mut b.wrapping_add(0x632B_E59B_D9B4_E019)).rotate_left(31);
+    x ^= splitmix(&mut t.wrapping_add(0x9E6C_63D0_676A_9A99)).rotate_left(47);
+    (splitmix(&mut x) >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
 impl Rng {
