@@ -26,6 +26,25 @@ pub struct Row {
     pub ticks: u64,
 }
 
+/// Most seeds one command takes (a sweep keeps one row per seed).
+pub const MAX_SEEDS: u64 = 1_000_000;
+
+/// `--seeds`: `A..B` (inclusive) or a single seed; at most [`MAX_SEEDS`] of them (also
+/// `cordon bench mission`'s).
+pub fn parse_seeds(s: &str) -> Result<std::ops::RangeInclusive<u64>, String> {
+    let bad = || format!("--seeds {s:?}: expected A..B with A <= B, or one seed");
+    let (a, b) = s.split_once("..").unwrap_or((s, s));
+    let a: u64 = a.trim().parse().map_err(|_| bad())?;
+    let b: u64 = b.trim().parse().map_err(|_| bad())?;
+    if a > b {
+        return Err(bad());
+    }
+    if b - a >= MAX_SEEDS {
+        return Err(format!("--seeds {s:?}: {} seeds: allowed at most {MAX_SEEDS}", (b - a).saturating_add(1)));
+    }
+    Ok(a..=b)
+}
+
 pub const CSV_HEADER: &str = "seed,detected,by,detection_time_s,go_time_s,go_lower_bound_s,go_ratio,sweep_end_s,columns_swept,min_coverage,min_sep_m,shell_breaches,assignment_total_m,ugv_distance_m,uav_distance_m,ticks";
 
 impl Row {

@@ -2,13 +2,12 @@
 //! (complete controls, sane ordered quantiles, a consistent hop breakdown), no
 //! timing thresholds.
 
-use std::path::Path;
-
-use cordon_bus::latency::{self, ChildLauncher, LatencyConfig, Quantiles, CSV_HEADER};
+use cordon_bench::latency::{self, ChildLauncher, LatencyConfig, Quantiles, CSV_HEADER};
 use cordon_bus::WakeStrategy;
+use cordon_testkit::{leftovers, serial};
 
-/// The children are `cordon-busbench __cordon-bus-latency-child ...`.
-const BENCH: &str = env!("CARGO_BIN_EXE_cordon-busbench");
+/// The children are `cordon-bench child ...`.
+const BENCH: &str = env!("CARGO_BIN_EXE_cordon-bench");
 
 fn assert_sane(what: &str, q: &Quantiles, n: usize) {
     assert_eq!(q.n, n, "{what}: samples {q:?}");
@@ -17,28 +16,9 @@ fn assert_sane(what: &str, q: &Quantiles, n: usize) {
     assert!(q.min <= q.mean && q.mean <= q.max, "{what}: mean outside [min, max] {q:?}");
 }
 
-fn entries_containing(needle: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    for dir in ["/dev/shm", "/tmp/iceoryx2"] {
-        let mut stack = vec![Path::new(dir).to_path_buf()];
-        while let Some(d) = stack.pop() {
-            let Ok(rd) = std::fs::read_dir(&d) else { continue };
-            for e in rd.flatten() {
-                let p = e.path();
-                if p.to_string_lossy().contains(needle) {
-                    out.push(p.display().to_string());
-                }
-                if e.file_type().is_ok_and(|t| t.is_dir()) {
-                    stack.push(p);
-                }
-            }
-        }
-    }
-    out
-}
-
 #[test]
 fn tiny_latency_run_is_complete_and_consistent() {
+    let _g = serial();
     let prefix = format!("tlat{}", std::process::id());
     let (n, ticks) = (4u32, 100u64);
     let cfg = LatencyConfig {
@@ -116,7 +96,7 @@ fn tiny_latency_run_is_complete_and_consistent() {
     assert!(md.contains(&format!("{} cores (nproc)", rep.host.cores)) && md.contains(&rep.host.cpu_model), "{md}");
     assert!(md.contains("| 4 | futex | 100 |"), "{md}");
 
-    let left = entries_containing(&prefix);
+    let left = leftovers(&prefix);
     assert!(left.is_empty(), "leftovers: {left:?}");
 }
 

@@ -1,23 +1,25 @@
-//! `collect` names the agent that never answers, after the deadline, without
-//! hanging; `wait_ready` names it too; a killed agent is found by
-//! `cleanup_dead_nodes`; `remove_run` leaves nothing behind.
+//! `wait_ready` names the agent that never came up, within its deadline; once it is up,
+//! has answered and is killed, `collect` names it after the deadline without hanging; a killed agent is
+//! found and cleaned by `cleanup_dead_nodes`; `remove_run` leaves nothing behind. The
+//! agents are `cordon-bench child agent` processes, the world is this test.
 
 use std::os::unix::process::CommandExt;
 use std::process::{Child, Command};
 use std::time::{Duration, Instant};
 
-use cordon_bus::{
-    cleanup_dead_nodes, list_nodes, remove_run, run_leftovers, BusSpec, FrameHeader, VehicleState, WakeStrategy,
-    WorldPort,
-};
+use cordon_bench::latency::child::synthetic_frame;
+use cordon_bus::{cleanup_dead_nodes, list_nodes, remove_run, run_leftovers, BusSpec, WakeStrategy, WorldPort};
+use cordon_core::frame::Frame;
+use cordon_core::switching::Phase;
+use cordon_testkit::serial;
 
-const BENCH: &str = env!("CARGO_BIN_EXE_cordon-busbench");
+const BENCH: &str = env!("CARGO_BIN_EXE_cordon-bench");
 const N: u32 = 4;
 
 fn spawn_agent(run: &str, strategy: WakeStrategy, id: u32) -> Child {
     let mut cmd = Command::new(BENCH);
     cmd.args(["child", "agent", "--run", run, "--agents", &N.to_string()])
-        .args(["--strategy", strategy.as_str(), "--id", &id.to_string(), "--math-iters", "10"])
+        .args(["--strategy", strategy.as_str(), "--id", &id.to_string(), "--iters", "10"])
         .process_group(0);
     // SAFETY: only async-signal-safe calls between fork and exec.
     unsafe {
@@ -37,43 +39,63 @@ fn wait_exit(c: &mut Child, within: Duration) -> bool {
         }
         std::thread::sleep(Duration::from_millis(5));
     }
-    // SAFETY: our own child, by pid.
-    unsafe { libc::kill(c.id() as i32, libc::SIGKILL) };
-    let _ = c.wait();
+    kill(c);
     false
 }
 
-fn frame(tick: u64) -> (FrameHeader, Vec<VehicleState>) {
-    let h = FrameHeader { tick, n_ugv: 2, n_uav: 2, ..Default::default() };
-    let v = (0..N).map(|i| VehicleState { pos: [tick as f64 + i as f64, 0.0], ..Default::default() }).collect();
-    (h, v)
+fn kill(c: &mut Child) {
+    // SAFETY: our own child, by pid.
+    unsafe { libc::kill(c.id() as i32, libc::SIGKILL) };
+    let _ = c.wait();
 }
 
-fn missing_agent(strategy: WakeStrategy) {
-    let run = format!("tm{}{}", strategy.as_str(), std::process::id());
-    let spec = BusSpec::new(&run, 2, 2, strategy).unwrap();
-    let mut world = WorldPort::new(&spec).unwrap();
-    // Agent 1 is never started.
-    let mut agents: Vec<(u32, Child)> = [0, 2, 3].into_iter().map(|id| (id, spawn_agent(&run, strategy, id))).collect();
+/// Agent `n` of tick `t` sits at `(t + n, 0)` and answers `(2 (t + n), 0)`.
+fn frame(spec: &BusSpec, tick: u64) -> Frame {
+    let mut f = Frame { tick: 0, t: 0.0, phase: Phase::Assign, ugvs: Vec::new(), uavs: Vec::new() };
+    synthetic_frame(&mut f, spec.shape.fleet, tick, 0);
+    f
+}
 
-    // wait_ready returns at its deadline with the missing ones named; poll in
-    // short rounds until the three started agents are up (slow on a busy host).
+/// Polls `wait_ready` in short rounds (each must keep its deadline) until `done` or 30 s.
+fn wait_ready_until(world: &mut WorldPort, done: impl Fn(&cordon_bus::ReadyReport) -> bool) -> cordon_bus::ReadyReport {
     let end = Instant::now() + Duration::from_secs(30);
-    let report = loop {
+    loop {
         let t = Instant::now();
         let r = world.wait_ready(false, t + Duration::from_millis(300)).unwrap();
         assert!(t.elapsed() < Duration::from_secs(3), "wait_ready overran its deadline");
-        if r.missing_agents == [1] || Instant::now() > end {
-            break r;
+        if done(&r) || Instant::now() > end {
+            return r;
         }
-    };
+    }
+}
+
+fn missing_agent(strategy: WakeStrategy) {
+    let _g = serial();
+    let run = format!("tm{}{}", strategy.as_str(), std::process::id());
+    let spec = BusSpec::new(&run, 2, 2, 1, strategy).unwrap();
+    let mut world = WorldPort::new(&spec).unwrap();
+    // Agent 1 is not started yet.
+    let mut agents: Vec<(u32, Child)> = [0, 2, 3].into_iter().map(|id| (id, spawn_agent(&run, strategy, id))).collect();
+
+    // wait_ready returns at its deadline with the missing one named (slow on a busy host).
+    let report = wait_ready_until(&mut world, |r| r.missing_agents == [1]);
     assert_eq!(report.missing_agents, vec![1], "{report}");
     assert!(!report.all_ready());
 
+    // Agent 1 comes up (the world registers everyone and publishes the roster), answers
+    // tick 0 like everyone (it is in its loop), then dies.
+    agents.push((1, spawn_agent(&run, strategy, 1)));
+    let report = wait_ready_until(&mut world, |r| r.all_ready());
+    assert!(report.all_ready(), "{report}");
     let alive = vec![true; N as usize];
-    for tick in 0..3 {
-        let (h, v) = frame(tick);
-        world.publish_frame(&h, &v).unwrap();
+    world.publish_frame(&frame(&spec, 0)).unwrap();
+    let c = world.collect(0, &alive, false, Instant::now() + Duration::from_secs(10)).unwrap();
+    assert!(c.complete(), "{c:?}");
+    let (_, one) = agents.iter_mut().find(|(id, _)| *id == 1).unwrap();
+    kill(one);
+
+    for tick in 1..4 {
+        world.publish_frame(&frame(&spec, tick)).unwrap();
         let t0 = Instant::now();
         let c = world.collect(tick, &alive, false, t0 + Duration::from_millis(300)).unwrap();
         let waited = t0.elapsed();
@@ -90,20 +112,19 @@ fn missing_agent(strategy: WakeStrategy) {
     // Without agent 1 in the expectation, the tick completes at once.
     let mut alive = alive;
     alive[1] = false;
-    let (h, v) = frame(3);
-    world.publish_frame(&h, &v).unwrap();
+    world.publish_frame(&frame(&spec, 4)).unwrap();
     let t0 = Instant::now();
-    let c = world.collect(3, &alive, false, t0 + Duration::from_secs(5)).unwrap();
+    let c = world.collect(4, &alive, false, t0 + Duration::from_secs(5)).unwrap();
     assert!(c.complete(), "{c:?}");
     assert!(t0.elapsed() < Duration::from_secs(3), "{:?}", t0.elapsed());
 
-    // Kill agent 3: it is reported dead by name, and cleaned.
+    // Kill agent 3: it is reported dead by name (like agent 1), and cleaned.
     let (_, victim) = agents.iter_mut().find(|(id, _)| *id == 3).unwrap();
-    // SAFETY: our own child, by pid.
-    unsafe { libc::kill(victim.id() as i32, libc::SIGKILL) };
-    let _ = victim.wait();
+    kill(victim);
     let dead = cleanup_dead_nodes(&spec.run).unwrap();
-    assert!(dead.iter().any(|d| d.node.agent_id() == Some(3) && d.cleaned), "{dead:?}");
+    for id in [1, 3] {
+        assert!(dead.iter().any(|d| d.node.agent_id() == Some(id) && d.cleaned), "agent {id}: {dead:?}");
+    }
     assert!(list_nodes(&spec.run).unwrap().iter().all(|n| n.alive));
 
     // The run is alive: remove_run refuses and names the processes.
@@ -114,9 +135,9 @@ fn missing_agent(strategy: WakeStrategy) {
         other => panic!("remove_run on a live run: {other:?}"),
     }
 
-    world.publish_stop(4, 0.0).unwrap();
+    world.publish_stop(5, 0.0).unwrap();
     for (id, c) in agents.iter_mut() {
-        if *id != 3 {
+        if *id == 0 || *id == 2 {
             assert!(wait_exit(c, Duration::from_secs(5)), "agent {id} did not stop");
         }
     }

@@ -19,27 +19,6 @@ pub fn model(path: &Path, seed: Option<u64>, mut set: Vec<String>) -> Result<Mod
     load_model(path, &set).map_err(|e| Exit::Input(e.to_string()))
 }
 
-/// `A..B` (inclusive) or a single seed; at most [`MAX_SEEDS`] of them.
-pub fn parse_seeds(s: &str) -> Result<std::ops::RangeInclusive<u64>, Exit> {
-    let bad = || Exit::Input(format!("--seeds {s:?}: expected A..B with A <= B, or one seed"));
-    let (a, b) = s.split_once("..").unwrap_or((s, s));
-    let a: u64 = a.trim().parse().map_err(|_| bad())?;
-    let b: u64 = b.trim().parse().map_err(|_| bad())?;
-    if a > b {
-        return Err(bad());
-    }
-    if b - a >= MAX_SEEDS {
-        return Err(Exit::Input(format!(
-            "--seeds {s:?}: {} seeds: allowed at most {MAX_SEEDS}",
-            (b - a).saturating_add(1)
-        )));
-    }
-    Ok(a..=b)
-}
-
-/// Most seeds one command takes (a sweep keeps one row per seed).
-pub const MAX_SEEDS: u64 = 1_000_000;
-
 /// A progress bar on stderr when it is a terminal, hidden otherwise.
 pub fn progress_bar(len: u64, what: &str) -> indicatif::ProgressBar {
     use std::io::IsTerminal;

@@ -1,6 +1,6 @@
 //! `cordon sweep`: many seeds in process on every core.
 
-use super::{model, parse_seeds, progress_bar};
+use super::{model, progress_bar};
 use cordon_bus::process::Exit;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -13,7 +13,7 @@ pub fn sweep(
     out: Option<PathBuf>,
 ) -> Result<(), Exit> {
     use cordon::sweep as sw;
-    let range = parse_seeds(seeds)?;
+    let range = sw::parse_seeds(seeds).map_err(Exit::Input)?;
     let m = model(path, None, set)?;
     let seeds: Vec<u64> = range.collect();
     let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));

@@ -1,22 +1,27 @@
-//! The child processes of the latency benchmark: world, coordinator, agent and
-//! the two ping-pong pairs. Each writes its CLOCK_MONOTONIC timestamps into a
-//! binary file of the run's work directory when it is done (nothing is written
-//! or read during the measured ticks besides the clock).
+//! The child processes of the latency benchmark: `cordon-bench child ROLE ...` for the
+//! lockstep (world, coordinator, agent) and the two sides of a ping-pong. Each reads
+//! its flags with clap ([`Role`]), takes CLOCK_MONOTONIC timestamps at every step of a
+//! tick and writes them into a binary file of the row's work directory when it is done
+//! (nothing is written or read during the measured ticks besides the clock).
+//!
+//! The frames are synthetic but valid for the run's shape (phase `Assign`, finite
+//! values): vehicle `n` of tick `t` sits at `(t + n, salt)` and must answer
+//! [`answer`], so a control that crossed from another run (another salt) or tick counts
+//! as `wrong`.
 
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::{Duration, Instant};
 
+use cordon_bus::{bus_config, AgentPort, BusError, BusSpec, CoordinatorPort, FrameMsg, RunId, WakeStrategy, WorldPort};
+use cordon_core::frame::{Control, Fleet, Frame, Globals, Goals, Vehicle};
+use cordon_core::switching::Phase;
+use cordon_core::V2;
 use iceoryx2::prelude::*;
 
-use crate::domain::bus_config;
-use crate::error::BusError;
-use crate::names::RunId;
-use crate::spec::{BusSpec, WakeStrategy};
-use crate::wire::{Control, FrameHeader, Globals, VehicleState, FLAG_ACTIVE, FLAG_ALIVE};
-use crate::{AgentPort, CoordinatorPort, WorldPort};
+use crate::sys::{cpu_jiffies, futex_wait, futex_wake, mono_ns, pin, thread_cpu_ns};
+use crate::BenchError;
 
 /// Marks a record slot that was never written (the agent skipped that tick).
 pub(crate) const UNSET: u64 = u64::MAX;
@@ -32,20 +37,168 @@ pub(crate) const AGENT_REC: usize = 6;
 pub(crate) const COORD_REC: usize = 4;
 pub(crate) const MAGIC: u64 = 0xC0D0_1A7E;
 
-/// CLOCK_MONOTONIC in nanoseconds: one clock for every process of the machine.
-pub fn mono_ns() -> u64 {
-    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
-    // SAFETY: valid out-pointer; CLOCK_MONOTONIC always exists on Linux.
-    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
-    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+/// A child role and its flags (`cordon-bench child ROLE --flag value ...`).
+#[derive(Debug, Clone, clap::Subcommand)]
+pub enum Role {
+    /// The lockstep's world: publishes the frames, collects and checks the controls.
+    World(Lockstep),
+    /// Publishes goals once and globals every tick (central mode).
+    Coordinator(Lockstep),
+    /// One agent: copies its vehicle out of the frame, does the math, answers.
+    Agent {
+        /// The run's flags.
+        #[command(flatten)]
+        lockstep: Lockstep,
+        /// Fleet-wide agent number (`0..agents`, UGVs first).
+        #[arg(long)]
+        id: u32,
+    },
+    /// Measures the round trips of a ping-pong.
+    Ping(PingPong),
+    /// Answers a ping.
+    Pong(PingPong),
 }
 
-/// CPU time of the calling thread in nanoseconds (a syscall, ~0.2-1 µs).
-pub(crate) fn thread_cpu_ns() -> u64 {
-    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
-    // SAFETY: valid out-pointer.
-    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+/// What every process of one lockstep row is started with.
+#[derive(Debug, Clone, PartialEq, clap::Args)]
+pub struct Lockstep {
+    /// Run id.
+    #[arg(long)]
+    pub run: String,
+    /// Agent processes of the run (half UGVs, rounded up, then UAVs).
+    #[arg(long)]
+    pub agents: u32,
+    /// Wake-up strategy: futex | events.
+    #[arg(long, default_value = "futex")]
+    pub strategy: WakeStrategy,
+    /// A coordinator publishes globals every tick; agents wait for them.
+    #[arg(long)]
+    pub central: bool,
+    /// Measured ticks (recorded).
+    #[arg(long, default_value_t = 0)]
+    pub ticks: u64,
+    /// Warm-up ticks before them (not recorded).
+    #[arg(long, default_value_t = 0)]
+    pub warmup: u64,
+    /// Dummy math iterations per agent and tick.
+    #[arg(long, default_value_t = 0)]
+    pub iters: u64,
+    /// Makes the frames (and so the answers) of concurrent runs differ.
+    #[arg(long, default_value_t = 0)]
+    pub salt: u64,
+    /// The world's per-tick deadline for the controls (ms).
+    #[arg(long, default_value_t = 1000)]
+    pub deadline_ms: u64,
+    /// Futex: no CPU pinning (`BusSpec::pin_cores = false`).
+    #[arg(long)]
+    pub no_pin: bool,
+    /// Where to write the record file (none: nothing is written).
+    #[arg(long)]
+    pub dir: Option<PathBuf>,
+}
+
+/// Which ping-pong.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PingKind {
+    /// An iceoryx2 event service each way (the `Events` wake-up).
+    Event,
+    /// A raw futex word in shared memory (the `Futex` wake-up).
+    Futex,
+}
+
+impl PingKind {
+    /// `"event"` / `"futex"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PingKind::Event => "event",
+            PingKind::Futex => "futex",
+        }
+    }
+}
+
+/// What both sides of a ping-pong are started with.
+#[derive(Debug, Clone, PartialEq, clap::Args)]
+pub struct PingPong {
+    /// Event or futex.
+    #[arg(long, value_enum)]
+    pub kind: PingKind,
+    /// Run id (names the services / the shared-memory object).
+    #[arg(long)]
+    pub run: String,
+    /// Round trips.
+    #[arg(long)]
+    pub iters: u32,
+    /// Pin to this CPU.
+    #[arg(long)]
+    pub cpu: Option<u32>,
+    /// Ping: write the round trips (ns) here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+impl Lockstep {
+    /// The flags that make a child parse back into `self`.
+    pub(crate) fn to_args(&self) -> Vec<String> {
+        let mut v: Vec<String> = [
+            ("--run", self.run.clone()),
+            ("--agents", self.agents.to_string()),
+            ("--strategy", self.strategy.to_string()),
+            ("--ticks", self.ticks.to_string()),
+            ("--warmup", self.warmup.to_string()),
+            ("--iters", self.iters.to_string()),
+            ("--salt", self.salt.to_string()),
+            ("--deadline-ms", self.deadline_ms.to_string()),
+        ]
+        .into_iter()
+        .flat_map(|(k, v)| [k.to_owned(), v])
+        .collect();
+        if let Some(d) = &self.dir {
+            v.extend(["--dir".into(), d.display().to_string()]);
+        }
+        v.extend(self.central.then(|| "--central".into()));
+        v.extend(self.no_pin.then(|| "--no-pin".into()));
+        v
+    }
+
+    /// The run's bus spec: `agents` split into UGVs (half, rounded up) and UAVs, one column.
+    pub fn spec(&self) -> Result<BusSpec, BusError> {
+        let n_ugv = self.agents.div_ceil(2);
+        let mut spec = BusSpec::new(&self.run, n_ugv, self.agents - n_ugv, 1, self.strategy)?;
+        spec.pin_cores = !self.no_pin;
+        Ok(spec)
+    }
+
+    fn total(&self) -> u64 {
+        self.warmup + self.ticks
+    }
+
+    /// Index of `tick` among the measured ticks.
+    fn slot(&self, tick: u64) -> Option<usize> {
+        (tick >= self.warmup && tick < self.total()).then(|| (tick - self.warmup) as usize)
+    }
+
+    /// Writes the record file `name` into `--dir` (if given).
+    fn write(&self, name: &str, words: &[u64]) -> Result<(), BenchError> {
+        match &self.dir {
+            Some(d) => write_words(&d.join(name), words),
+            None => Ok(()),
+        }
+    }
+}
+
+impl PingPong {
+    /// The flags that make a child parse back into `self`.
+    pub(crate) fn to_args(&self) -> Vec<String> {
+        let mut v = vec!["--kind".into(), self.kind.as_str().into(), "--run".into(), self.run.clone()];
+        v.extend(["--iters".into(), self.iters.to_string()]);
+        if let Some(c) = self.cpu {
+            v.extend(["--cpu".into(), c.to_string()]);
+        }
+        if let Some(o) = &self.out {
+            v.extend(["--out".into(), o.display().to_string()]);
+        }
+        v
+    }
 }
 
 /// Dependent floating point work, `iters` iterations (~1 ns each): the agents'
@@ -58,141 +211,61 @@ pub fn dummy_math(iters: u64, seed: f64) -> f64 {
     x
 }
 
-/// The control agent `id` answers to its state (checked by the world).
-pub fn answer(v: &VehicleState) -> [f64; 2] {
-    [v.pos[0] * 2.0, v.pos[1]]
+/// Iterations of [`dummy_math`] that take about `ns` nanoseconds (the fastest of 20
+/// short runs, so that a preemption does not skew it).
+pub fn calibrate_math(ns: u64) -> u64 {
+    let n = 200_000u64;
+    let mut best = f64::MAX;
+    for _ in 0..20 {
+        let t = Instant::now();
+        std::hint::black_box(dummy_math(n, 1.0));
+        best = best.min(t.elapsed().as_nanos() as f64 / n as f64);
+    }
+    ((ns as f64 / best.max(1e-3)) as u64).max(1)
 }
 
-/// The state the world publishes for vehicle `id` at `tick`; `salt` makes the
-/// states (and so the expected [`answer`]s) of concurrent runs differ.
-pub fn vehicle(tick: u64, id: u32, salt: u64) -> VehicleState {
-    VehicleState {
-        pos: [tick as f64 + id as f64, salt as f64],
-        vel: [0.0, 0.0],
-        flags: FLAG_ALIVE | FLAG_ACTIVE,
-        _pad: 0,
-    }
+/// Vehicle number `n` of the synthetic frame of `tick`.
+pub fn vehicle(tick: u64, n: u32, salt: u64) -> Vehicle {
+    Vehicle { pos: V2::new(tick as f64 + f64::from(n), salt as f64), vel: V2::zeros(), alive: true }
 }
 
-/// `(steal, total, idle)` jiffies of all CPUs from /proc/stat.
-pub(crate) fn cpu_jiffies() -> Option<(u64, u64, u64)> {
-    let s = std::fs::read_to_string("/proc/stat").ok()?;
-    let line = s.lines().find(|l| l.starts_with("cpu "))?;
-    let v: Vec<u64> = line.split_whitespace().skip(1).filter_map(|x| x.parse().ok()).collect();
-    // user nice system idle iowait irq softirq steal (guest* are already in user)
-    if v.len() < 8 {
-        return None;
-    }
-    let total = v[..8].iter().sum();
-    Some((v[7], total, v[3] + v[4]))
+/// The control an agent answers to its vehicle (the world checks it).
+pub fn answer(v: &Vehicle) -> [f64; 2] {
+    [v.pos.x * 2.0, v.pos.y]
 }
 
-/// Pins the calling thread to `cpu` (best effort; `None`: no pinning).
-pub fn pin(cpu: Option<u32>) {
-    if let Some(c) = cpu {
-        crate::pinning::pin_to(c);
-    }
-}
-
-/// Parsed `key=value` arguments of a child.
-pub(crate) struct Kv(HashMap<String, String>);
-
-impl Kv {
-    pub(crate) fn parse(args: &[String]) -> Result<Self, String> {
-        let mut m = HashMap::new();
-        for a in args {
-            let (k, v) = a.split_once('=').ok_or_else(|| format!("bad child argument {a:?}"))?;
-            m.insert(k.to_owned(), v.to_owned());
-        }
-        Ok(Kv(m))
-    }
-
-    fn str(&self, k: &str) -> Result<&str, String> {
-        self.0.get(k).map(String::as_str).ok_or_else(|| format!("missing child argument {k}"))
-    }
-
-    fn num<T: std::str::FromStr>(&self, k: &str) -> Result<T, String> {
-        let s = self.str(k)?;
-        s.parse().map_err(|_| format!("bad value {s:?} for {k}"))
-    }
-
-    fn opt<T: std::str::FromStr>(&self, k: &str) -> Result<Option<T>, String> {
-        if self.0.contains_key(k) {
-            self.num(k).map(Some)
+/// Fills `f` with the synthetic frame of `tick` (keeps the vectors' memory).
+pub fn synthetic_frame(f: &mut Frame, fleet: Fleet, tick: u64, salt: u64) {
+    f.tick = tick;
+    f.t = tick as f64 * 0.01;
+    f.phase = Phase::Assign;
+    f.ugvs.clear();
+    f.uavs.clear();
+    for n in 0..fleet.len() as u32 {
+        let v = vehicle(tick, n, salt);
+        if (n as usize) < fleet.n_ugv {
+            f.ugvs.push(v);
         } else {
-            Ok(None)
+            f.uavs.push(v);
         }
     }
 }
 
-/// What every lockstep child needs.
-struct Common {
-    spec: BusSpec,
-    n: u32,
-    central: bool,
-    ticks: u64,
-    warmup: u64,
-    iters: u64,
-    salt: u64,
-    deadline: Duration,
-    dir: PathBuf,
+fn write_words(path: &Path, words: &[u64]) -> Result<(), BenchError> {
+    let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
+    std::fs::write(path, bytes).map_err(|e| BenchError::io(format!("write {}", path.display()), &e))
 }
 
-impl Common {
-    fn from(kv: &Kv) -> Result<Self, String> {
-        let n: u32 = kv.num("agents")?;
-        let strategy: WakeStrategy = kv.str("strategy")?.parse().map_err(|e: BusError| e.to_string())?;
-        let n_ugv = n.div_ceil(2);
-        let mut spec = BusSpec::new(kv.str("run")?, n_ugv, n - n_ugv, strategy).map_err(|e| e.to_string())?;
-        spec.pin_cores = kv.num::<u8>("pin")? != 0;
-        Ok(Common {
-            spec,
-            n,
-            central: kv.num::<u8>("central")? != 0,
-            ticks: kv.num("ticks")?,
-            warmup: kv.num("warmup")?,
-            iters: kv.num("iters")?,
-            salt: kv.num("salt")?,
-            deadline: Duration::from_millis(kv.num("deadline_ms")?),
-            dir: PathBuf::from(kv.str("dir")?),
-        })
-    }
-
-    fn total(&self) -> u64 {
-        self.warmup + self.ticks
-    }
-
-    /// Index of `tick` among the measured ticks.
-    fn slot(&self, tick: u64) -> Option<usize> {
-        (tick >= self.warmup && tick < self.total()).then(|| (tick - self.warmup) as usize)
-    }
-}
-
-fn write_words(path: &Path, words: &[u64]) -> Result<(), String> {
-    let mut bytes = Vec::with_capacity(words.len() * 8);
-    for w in words {
-        bytes.extend_from_slice(&w.to_le_bytes());
-    }
-    std::fs::write(path, bytes).map_err(|e| format!("{}: {e}", path.display()))
-}
-
-/// Reads a file written by [`write_words`].
+/// Reads a file written by a child.
 pub(crate) fn read_words(path: &Path) -> Result<Vec<u64>, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(bytes.chunks_exact(8).map(|c| u64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect())
 }
 
-pub(crate) fn world_file(dir: &Path) -> PathBuf {
-    dir.join("world.bin")
-}
-pub(crate) fn coord_file(dir: &Path) -> PathBuf {
-    dir.join("coordinator.bin")
-}
-pub(crate) fn agent_file(dir: &Path, id: u32) -> PathBuf {
-    dir.join(format!("agent-{id}.bin"))
-}
-pub(crate) fn pingpong_file(dir: &Path, kind: &str, same_core: bool) -> PathBuf {
-    dir.join(format!("pingpong-{kind}-{}.bin", if same_core { "same" } else { "cross" }))
+pub(crate) const WORLD_FILE: &str = "world.bin";
+pub(crate) const COORD_FILE: &str = "coordinator.bin";
+pub(crate) fn agent_file(id: u32) -> String {
+    format!("agent-{id}.bin")
 }
 
 /// Record buffer, filled with [`UNSET`] up front (touches every page before the run).
@@ -200,47 +273,39 @@ fn records(n: u64, width: usize) -> Vec<u64> {
     vec![UNSET; n as usize * width]
 }
 
-fn world(kv: &Kv) -> Result<ExitCode, String> {
-    let c = Common::from(kv)?;
-    let err = |e: BusError| format!("world: {e}");
-    let mut port = WorldPort::new(&c.spec).map_err(err)?;
-    port.announce_ready().map_err(err)?;
-    let ready_deadline = Instant::now() + Duration::from_secs(60) + Duration::from_millis(100) * c.n;
-    let report = port.wait_ready(c.central, ready_deadline).map_err(err)?;
+fn world(c: &Lockstep) -> Result<(), BenchError> {
+    let spec = c.spec()?;
+    let fleet = spec.shape.fleet;
+    let mut port = WorldPort::new(&spec)?;
+    port.announce_ready()?;
+    let ready_deadline = Instant::now() + Duration::from_secs(60) + Duration::from_millis(100) * c.agents;
+    let report = port.wait_ready(c.central, ready_deadline)?;
     let ready_ns = mono_ns();
     if !report.all_ready() {
         let _ = port.publish_stop(0, 0.0);
-        return Err(format!("world: not every process came up: {report}"));
+        return Err(BenchError::NotReady(report.to_string()));
     }
-    let n = c.n as usize;
-    let expected = vec![true; n];
-    let mut vehicles: Vec<VehicleState> = (0..c.n).map(|i| vehicle(0, i, c.salt)).collect();
+    let expected = vec![true; fleet.len()];
+    let deadline = Duration::from_millis(c.deadline_ms);
+    let mut frame = Frame { tick: 0, t: 0.0, phase: Phase::Assign, ugvs: Vec::new(), uavs: Vec::new() };
     let mut rec = records(c.ticks, WORLD_REC);
     let cpu0 = cpu_jiffies();
     let loop_start = mono_ns();
     let (mut missing_total, mut wrong_total) = (0u64, 0u64);
     for tick in 0..c.total() {
-        for (i, v) in vehicles.iter_mut().enumerate() {
-            *v = vehicle(tick, i as u32, c.salt);
-        }
-        let header = FrameHeader {
-            tick,
-            t: tick as f64 * 0.01,
-            n_ugv: c.spec.limits.n_ugv,
-            n_uav: c.spec.limits.n_uav,
-            ..Default::default()
-        };
+        synthetic_frame(&mut frame, fleet, tick, c.salt);
         let cpu_a = thread_cpu_ns();
         let t0 = Instant::now();
         let w0 = mono_ns();
-        port.publish_frame(&header, &vehicles).map_err(err)?;
+        port.publish_frame(&frame)?;
         let w1 = mono_ns();
         let cpu_b = thread_cpu_ns();
-        let got = port.collect(tick, &expected, c.central, t0 + c.deadline).map_err(err)?;
+        let got = port.collect(tick, &expected, c.central, t0 + deadline)?;
         let w2 = mono_ns();
         let cpu_c = thread_cpu_ns();
-        let wrong =
-            got.controls.iter().zip(&vehicles).filter(|(ctl, v)| ctl.is_some_and(|u| u != answer(v))).count() as u64;
+        let wrong = (got.controls.iter().enumerate())
+            .filter(|(n, u)| u.is_some_and(|u| u != answer(&vehicle(tick, *n as u32, c.salt))))
+            .count() as u64;
         missing_total += got.missing.len() as u64;
         wrong_total += wrong;
         if let Some(s) = c.slot(tick) {
@@ -259,162 +324,148 @@ fn world(kv: &Kv) -> Result<ExitCode, String> {
     }
     let loop_end = mono_ns();
     let cpu1 = cpu_jiffies();
-    port.publish_stop(c.total(), c.total() as f64 * 0.01).map_err(err)?;
+    port.publish_stop(c.total(), c.total() as f64 * 0.01)?;
     let (ds, dt, di) = match (cpu0, cpu1) {
         (Some(a), Some(b)) => (b.0 - a.0, b.1 - a.1, b.2 - a.2),
         _ => (0, 0, 0),
     };
     let mut words = vec![MAGIC, ready_ns, loop_start, loop_end, ds, dt, di, c.ticks];
     words.extend_from_slice(&rec);
-    write_words(&world_file(&c.dir), &words)?;
+    c.write(WORLD_FILE, &words)?;
     if missing_total + wrong_total > 0 {
         eprintln!("latency world: {missing_total} missing and {wrong_total} wrong controls");
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }
 
-fn agent(kv: &Kv) -> Result<ExitCode, String> {
-    let c = Common::from(kv)?;
-    let id: u32 = kv.num("id")?;
-    let err = |e: BusError| format!("agent {id}: {e}");
-    let mut port = AgentPort::new(&c.spec, id).map_err(err)?;
-    port.announce_ready().map_err(err)?;
-    let mut rec = records(c.ticks, AGENT_REC);
-    let mut frame: Vec<VehicleState> = Vec::with_capacity(c.n as usize);
+fn agent(c: &Lockstep, id: u32) -> Result<(), BenchError> {
+    let spec = c.spec()?;
+    let me = spec.shape.fleet.agent(id as usize).ok_or_else(|| BenchError::Arg {
+        arg: "--id",
+        value: id.to_string(),
+        detail: format!("not in 0..{}", c.agents),
+    })?;
+    let mut port = AgentPort::new(&spec, me)?;
+    port.announce_ready()?;
     let idle = Duration::from_secs(180);
+    if c.central {
+        // Like the real agent: its goal comes first (exercises the goals path).
+        port.wait_goals(1, Instant::now() + idle)?;
+    }
+    let mut rec = records(c.ticks, AGENT_REC);
     let mut last = None;
     loop {
-        let f = match port.wait_frame(last, Instant::now() + idle) {
-            Ok(f) => f,
+        let msg = match port.wait_frame(last, Instant::now() + idle) {
+            Ok(m) => m,
             Err(BusError::Stopped) => break,
-            Err(e) => return Err(err(e)),
+            Err(e) => return Err(e.into()),
         };
+        // The port has already copied the frame out of shared memory and checked it.
         let seen = mono_ns();
-        if f.is_stop() {
-            break;
-        }
-        let tick = f.tick();
-        // Like the real agent: copy the frame out of shared memory, release it.
-        frame.clear();
-        frame.extend_from_slice(f.vehicles());
+        let FrameMsg::Frame(f) = msg else { break };
+        let tick = f.tick;
+        let v = f.vehicle(me).copied().unwrap_or_else(|| vehicle(0, 0, 0));
         drop(f);
         let copied = mono_ns();
         if c.central {
-            match port.wait_globals(tick, Instant::now() + c.deadline * 5) {
+            match port.wait_globals(tick, Instant::now() + Duration::from_millis(c.deadline_ms) * 5) {
                 Ok(_) => {}
                 Err(BusError::Superseded { .. }) => {
                     last = Some(tick);
                     continue;
                 }
                 Err(BusError::Stopped) => break,
-                Err(e) => return Err(err(e)),
+                Err(e) => return Err(e.into()),
             }
         }
         let globals = mono_ns();
-        let v = frame.get(id as usize).copied().unwrap_or_default();
-        std::hint::black_box(dummy_math(c.iters, v.pos[0]));
+        std::hint::black_box(dummy_math(c.iters, v.pos.x));
         let publ = mono_ns();
-        port.publish_control(&Control { tick, id, _pad: 0, value: answer(&v) }).map_err(err)?;
+        let u = answer(&v);
+        port.publish_control(&Control { tick, agent: me, value: V2::new(u[0], u[1]) })?;
         let sent = mono_ns();
         if let Some(s) = c.slot(tick) {
             rec[s * AGENT_REC..(s + 1) * AGENT_REC].copy_from_slice(&[tick, seen, copied, globals, publ, sent]);
         }
         last = Some(tick);
     }
-    write_words(&agent_file(&c.dir, id), &rec)?;
-    Ok(ExitCode::SUCCESS)
+    c.write(&agent_file(id), &rec)
 }
 
-fn coordinator(kv: &Kv) -> Result<ExitCode, String> {
-    let c = Common::from(kv)?;
-    let err = |e: BusError| format!("coordinator: {e}");
-    let mut port = CoordinatorPort::new(&c.spec).map_err(err)?;
-    port.announce_ready().map_err(err)?;
+fn coordinator(c: &Lockstep) -> Result<(), BenchError> {
+    let spec = c.spec()?;
+    let mut port = CoordinatorPort::new(&spec)?;
+    let points = (0..spec.shape.fleet.n_ugv).map(|i| V2::new(i as f64, 0.0)).collect();
+    port.publish_goals(&Goals { generation: 1, points })?;
+    port.announce_ready()?;
     let mut rec = records(c.ticks, COORD_REC);
     let mut last = None;
     loop {
-        let f = match port.wait_frame(last, Instant::now() + Duration::from_secs(180)) {
-            Ok(f) => f,
+        let msg = match port.wait_frame(last, Instant::now() + Duration::from_secs(180)) {
+            Ok(m) => m,
             Err(BusError::Stopped) => break,
-            Err(e) => return Err(err(e)),
+            Err(e) => return Err(e.into()),
         };
         let seen = mono_ns();
-        if f.is_stop() {
-            break;
-        }
-        let tick = f.tick();
-        drop(f);
+        let FrameMsg::Frame(f) = msg else { break };
+        let tick = f.tick;
         let publ = mono_ns();
-        port.publish_globals(&Globals { tick, gamma: tick as f64, goal_generation: 1, ..Default::default() })
-            .map_err(err)?;
+        port.publish_globals(&Globals {
+            tick,
+            gamma: tick as f64,
+            log_beta: 0.0,
+            phi_g: 1.0,
+            gamma_a: 0.0,
+            log_beta_a: 0.0,
+            phase: Phase::Assign,
+            goal_generation: 1,
+        })?;
         let sent = mono_ns();
         if let Some(s) = c.slot(tick) {
             rec[s * COORD_REC..(s + 1) * COORD_REC].copy_from_slice(&[tick, seen, publ, sent]);
         }
         last = Some(tick);
     }
-    write_words(&coord_file(&c.dir), &rec)?;
-    Ok(ExitCode::SUCCESS)
+    c.write(COORD_FILE, &rec)
 }
 
-/// Why a ping-pong process failed.
-#[derive(Debug)]
-pub enum PingPongError {
-    /// An iceoryx2 call failed (node, services, ports, notify or wait).
-    Bus(BusError),
-    /// The shared futex word could not be created or mapped.
-    Shm(String),
-    /// The peer did not answer before the timeout.
-    Timeout(&'static str),
-}
+/// How long a ping-pong side waits for its peer.
+const PINGPONG_TIMEOUT: Duration = Duration::from_secs(60);
 
-impl std::fmt::Display for PingPongError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            PingPongError::Bus(e) => write!(f, "ping-pong: {e}"),
-            PingPongError::Shm(s) => f.write_str(s),
-            PingPongError::Timeout(s) => f.write_str(s),
-        }
-    }
-}
-
-impl std::error::Error for PingPongError {}
-
-/// iceoryx2 event ping-pong over the services `cordon/<run>/ping.ev` and
-/// `pong.ev`: `ping` measures `iters` round trips (returned, in ns), `pong`
-/// answers until ping says stop (returns an empty vector). Gives up after `timeout`.
-pub fn event_pingpong_rtt(run: &RunId, ping: bool, iters: u64, timeout: Duration) -> Result<Vec<u64>, PingPongError> {
-    let iox = |op: &'static str| move |e: &dyn std::fmt::Debug| PingPongError::Bus(BusError::iox(op, e));
-    let config = bus_config(run).map_err(PingPongError::Bus)?;
-    let node = NodeBuilder::new().config(&config).create::<ipc::Service>().map_err(|e| iox("node")(&e))?;
+/// iceoryx2 event ping-pong over the services `cordon/<run>/ping.ev` and `pong.ev`:
+/// `ping` measures `iters` round trips (returned, in ns), `pong` answers until ping
+/// says stop (returns an empty vector).
+fn event_pingpong(run: &RunId, ping: bool, iters: u32) -> Result<Vec<u64>, BenchError> {
+    let config = bus_config(run)?;
+    let node = NodeBuilder::new().config(&config).create::<ipc::Service>().map_err(|e| BenchError::iox("node", e))?;
     let open = |suffix: &str| {
         let name = format!("cordon/{run}/{suffix}");
-        let name = ServiceName::new(&name).map_err(|e| iox("name")(&e))?;
-        node.service_builder(&name).event().open_or_create().map_err(|e| iox("open event")(&e))
+        let name = ServiceName::new(&name).map_err(|e| BenchError::iox("service name", e))?;
+        node.service_builder(&name).event().open_or_create().map_err(|e| BenchError::iox("open event", e))
     };
     let (to_peer, from_peer) = if ping { ("ping.ev", "pong.ev") } else { ("pong.ev", "ping.ev") };
-    let listener = open(from_peer)?.listener_builder().create().map_err(|e| iox("listener")(&e))?;
-    let notifier = open(to_peer)?.notifier_builder().create().map_err(|e| iox("notifier")(&e))?;
-    let t_end = Instant::now() + timeout;
+    let listener = open(from_peer)?.listener_builder().create().map_err(|e| BenchError::iox("listener", e))?;
+    let notifier = open(to_peer)?.notifier_builder().create().map_err(|e| BenchError::iox("notifier", e))?;
+    let t_end = Instant::now() + PINGPONG_TIMEOUT;
     let mut rtt = Vec::new();
     if ping {
         // wait for pong's hello
         let mut hello = false;
         while !hello {
             if Instant::now() > t_end {
-                return Err(PingPongError::Timeout("event ping: pong never said hello"));
+                return Err(BenchError::Timeout("event ping: pong never said hello"));
             }
-            listener.timed_wait(|_| hello = true, Duration::from_millis(50)).map_err(|e| iox("wait")(&e))?;
+            listener.timed_wait(|_| hello = true, Duration::from_millis(50)).map_err(|e| BenchError::iox("wait", e))?;
         }
         rtt.reserve(iters as usize);
         for _ in 0..iters {
             let t0 = mono_ns();
-            notifier.notify_with_custom_event_id(EventId::new(1)).map_err(|e| iox("notify")(&e))?;
+            notifier.notify_with_custom_event_id(EventId::new(1)).map_err(|e| BenchError::iox("notify", e))?;
             let mut got = false;
             while !got {
-                listener.timed_wait(|_| got = true, Duration::from_secs(1)).map_err(|e| iox("wait")(&e))?;
+                listener.timed_wait(|_| got = true, Duration::from_secs(1)).map_err(|e| BenchError::iox("wait", e))?;
                 if !got && Instant::now() > t_end {
-                    return Err(PingPongError::Timeout("event ping: no pong"));
+                    return Err(BenchError::Timeout("event ping: no pong"));
                 }
             }
             rtt.push(mono_ns() - t0);
@@ -422,9 +473,9 @@ pub fn event_pingpong_rtt(run: &RunId, ping: bool, iters: u64, timeout: Duration
         let _ = notifier.notify_with_custom_event_id(EventId::new(2));
     } else {
         // hello until ping listens
-        while notifier.notify().map_err(|e| iox("notify")(&e))? == 0 {
+        while notifier.notify().map_err(|e| BenchError::iox("notify", e))? == 0 {
             if Instant::now() > t_end {
-                return Err(PingPongError::Timeout("event pong: ping never listened"));
+                return Err(BenchError::Timeout("event pong: ping never listened"));
             }
             std::thread::sleep(Duration::from_millis(1));
         }
@@ -433,61 +484,37 @@ pub fn event_pingpong_rtt(run: &RunId, ping: bool, iters: u64, timeout: Duration
             let mut pings = 0;
             listener
                 .timed_wait(|ev| if ev.id.as_value() == 2 { stop = true } else { pings += 1 }, Duration::from_secs(1))
-                .map_err(|e| iox("wait")(&e))?;
+                .map_err(|e| BenchError::iox("wait", e))?;
             for _ in 0..pings {
-                notifier.notify().map_err(|e| iox("notify")(&e))?;
+                notifier.notify().map_err(|e| BenchError::iox("notify", e))?;
             }
         }
     }
     Ok(rtt)
 }
 
-/// iceoryx2 event ping-pong child: `ping` measures the round trips, `pong` answers.
-fn event_pingpong(kv: &Kv, ping: bool) -> Result<ExitCode, String> {
-    pin(kv.opt("cpu")?);
-    let iters: u64 = kv.num("iters")?;
-    let run = RunId::new(kv.str("run")?).map_err(|e| e.to_string())?;
-    let dir = PathBuf::from(kv.str("dir")?);
-    let rtt = event_pingpong_rtt(&run, ping, iters, Duration::from_secs(60)).map_err(|e| e.to_string())?;
-    if ping {
-        write_words(&pingpong_file(&dir, "event", kv.str("same")? == "1"), &rtt)?;
-    }
-    Ok(ExitCode::SUCCESS)
-}
-
-/// A raw `futex(2)` call on `word` (`FUTEX_WAIT` / `FUTEX_WAKE` with `val`,
-/// optional relative timeout); the result is ignored.
-pub fn futex_op(word: &AtomicU32, op: i32, val: u32, timeout: Option<Duration>) {
-    let ts = timeout
-        .map(|t| libc::timespec { tv_sec: t.as_secs() as libc::time_t, tv_nsec: t.subsec_nanos() as libc::c_long });
-    let tsp = ts.as_ref().map_or(core::ptr::null(), |t| t as *const libc::timespec);
-    // SAFETY: word lives in a shared mapping for the whole call.
-    unsafe {
-        libc::syscall(libc::SYS_futex, word.as_ptr(), op, val, tsp, core::ptr::null::<u32>(), 0u32);
-    }
-}
-
-/// Raw futex ping-pong on one shared word (the shared memory object
-/// `/cordon.<run>.pingpong`): ping writes odd values, pong even. `ping` measures
-/// `iters` round trips (returned, in ns) and unlinks the object, `pong` answers
-/// (returns an empty vector). Gives up after `timeout`.
-pub fn futex_pingpong_rtt(run: &str, ping: bool, iters: u32, timeout: Duration) -> Result<Vec<u64>, PingPongError> {
-    let name =
-        std::ffi::CString::new(format!("/cordon.{run}.pingpong")).map_err(|e| PingPongError::Shm(e.to_string()))?;
+/// Raw futex ping-pong on one shared word (the shared-memory object
+/// `/cordon.<run>.pingpong`, a leftover of the run if it stays): ping writes odd
+/// values, pong even. `ping` measures `iters` round trips (returned, in ns) and
+/// unlinks the object, `pong` answers (returns an empty vector).
+fn futex_pingpong(run: &RunId, ping: bool, iters: u32) -> Result<Vec<u64>, BenchError> {
+    let path = format!("/{}pingpong", run.domain_prefix());
+    let shm = |e: std::io::Error| BenchError::io(format!("shm {path}"), &e);
+    let name = std::ffi::CString::new(path.clone()).map_err(|e| shm(std::io::Error::other(e)))?;
     // SAFETY: plain libc calls; the mapping is never unmapped (the process exits).
     let word: &AtomicU32 = unsafe {
         let fd = libc::shm_open(name.as_ptr(), libc::O_RDWR | libc::O_CREAT, 0o600);
         if fd < 0 || libc::ftruncate(fd, 4096) != 0 {
-            return Err(PingPongError::Shm(format!("futex ping-pong: shm_open: {}", std::io::Error::last_os_error())));
+            return Err(shm(std::io::Error::last_os_error()));
         }
         let p = libc::mmap(core::ptr::null_mut(), 4096, libc::PROT_READ | libc::PROT_WRITE, libc::MAP_SHARED, fd, 0);
         libc::close(fd);
         if p == libc::MAP_FAILED {
-            return Err(PingPongError::Shm("futex ping-pong: mmap failed".into()));
+            return Err(shm(std::io::Error::last_os_error()));
         }
         &*(p as *const AtomicU32)
     };
-    let t_end = Instant::now() + timeout;
+    let t_end = Instant::now() + PINGPONG_TIMEOUT;
     let wait_for = |want: u32| -> bool {
         loop {
             let v = word.load(Ordering::Acquire);
@@ -497,7 +524,7 @@ pub fn futex_pingpong_rtt(run: &str, ping: bool, iters: u32, timeout: Duration) 
             if Instant::now() > t_end {
                 return false;
             }
-            futex_op(word, libc::FUTEX_WAIT, v, Some(Duration::from_millis(100)));
+            futex_wait(word, v, Duration::from_millis(100));
         }
     };
     // pong announces itself with HELLO
@@ -505,16 +532,16 @@ pub fn futex_pingpong_rtt(run: &str, ping: bool, iters: u32, timeout: Duration) 
     let mut rtt = Vec::new();
     if ping {
         if !wait_for(HELLO) {
-            return Err(PingPongError::Timeout("futex ping: no pong"));
+            return Err(BenchError::Timeout("futex ping: no pong"));
         }
         word.store(0, Ordering::Release);
         rtt.reserve(iters as usize);
         for i in 0..iters {
             let t0 = mono_ns();
             word.store(2 * i + 1, Ordering::Release);
-            futex_op(word, libc::FUTEX_WAKE, 1, None);
+            futex_wake(word);
             if !wait_for(2 * i + 2) {
-                return Err(PingPongError::Timeout("futex ping: pong stopped answering"));
+                return Err(BenchError::Timeout("futex ping: pong stopped answering"));
             }
             rtt.push(mono_ns() - t0);
         }
@@ -522,47 +549,47 @@ pub fn futex_pingpong_rtt(run: &str, ping: bool, iters: u32, timeout: Duration) 
         unsafe { libc::shm_unlink(name.as_ptr()) };
     } else {
         word.store(HELLO, Ordering::Release);
-        futex_op(word, libc::FUTEX_WAKE, 1, None);
+        futex_wake(word);
         for i in 0..iters {
             if !wait_for(2 * i + 1) {
-                return Err(PingPongError::Timeout("futex pong: ping stopped"));
+                return Err(BenchError::Timeout("futex pong: ping stopped"));
             }
             word.store(2 * i + 2, Ordering::Release);
-            futex_op(word, libc::FUTEX_WAKE, 1, None);
+            futex_wake(word);
         }
     }
     Ok(rtt)
 }
 
-/// Raw futex ping-pong child (see [`futex_pingpong_rtt`]).
-fn futex_pingpong(kv: &Kv, ping: bool) -> Result<ExitCode, String> {
-    pin(kv.opt("cpu")?);
-    let iters: u32 = kv.num("iters")?;
-    let dir = PathBuf::from(kv.str("dir")?);
-    let rtt = futex_pingpong_rtt(kv.str("run")?, ping, iters, Duration::from_secs(60)).map_err(|e| e.to_string())?;
-    if ping {
-        write_words(&pingpong_file(&dir, "futex", kv.str("same")? == "1"), &rtt)?;
+fn pingpong(p: &PingPong, ping: bool) -> Result<(), BenchError> {
+    if let Some(c) = p.cpu {
+        pin(c);
     }
-    Ok(ExitCode::SUCCESS)
+    let run = RunId::new(&p.run)?;
+    let rtt = match p.kind {
+        PingKind::Event => event_pingpong(&run, ping, p.iters)?,
+        PingKind::Futex => futex_pingpong(&run, ping, p.iters)?,
+    };
+    match (&p.out, ping) {
+        (Some(out), true) => write_words(out, &rtt),
+        _ => Ok(()),
+    }
 }
 
-/// Runs child `role` with `key=value` arguments.
-pub(crate) fn run_role(role: &str, args: &[String]) -> ExitCode {
+/// Runs a child role; exit code 10 (and one line on stderr) if it failed.
+pub fn main(role: &Role) -> ExitCode {
     set_log_level(LogLevel::Warn);
-    let r = Kv::parse(args).and_then(|kv| match role {
-        "world" => world(&kv),
-        "agent" => agent(&kv),
-        "coordinator" => coordinator(&kv),
-        "event-ping" => event_pingpong(&kv, true),
-        "event-pong" => event_pingpong(&kv, false),
-        "futex-ping" => futex_pingpong(&kv, true),
-        "futex-pong" => futex_pingpong(&kv, false),
-        r => Err(format!("unknown latency child role {r:?}")),
-    });
+    let (name, r) = match role {
+        Role::World(c) => ("world", world(c)),
+        Role::Coordinator(c) => ("coordinator", coordinator(c)),
+        Role::Agent { lockstep, id } => ("agent", agent(lockstep, *id)),
+        Role::Ping(p) => ("ping", pingpong(p, true)),
+        Role::Pong(p) => ("pong", pingpong(p, false)),
+    };
     match r {
-        Ok(c) => c,
+        Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("cordon latency child {role}: {e}");
+            eprintln!("cordon-bench child {name}: {e}");
             ExitCode::from(10)
         }
     }

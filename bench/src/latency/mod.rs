@@ -1,5 +1,5 @@
-//! The lockstep latency benchmark (`cordon bench latency`,
-//! `cordon-busbench latency`).
+//! The synthetic lockstep latency benchmark (`cordon-bench latency`, also
+//! `cordon bench latency`).
 //!
 //! For each agent count N and each [`WakeStrategy`] the benchmark spawns one
 //! world, N agent processes and, in central mode (the default, like `cordon
@@ -14,20 +14,15 @@
 //!
 //! # Children
 //!
-//! The children are this very executable, re-executed with [`CHILD_ARG`] (see
-//! [`ChildLauncher`]): a binary that calls [`run`] must start its `main` with
-//! ```ignore
-//! if let Some(code) = cordon_bus::latency::maybe_child() {
-//!     return code;
-//! }
-//! ```
-//! (before parsing its own arguments). Children die with the parent
+//! The children are `cordon-bench child ROLE --flag value ...` (see
+//! [`ChildLauncher`] and [`child::Role`]): the lockstep's world, coordinator and
+//! agents, and the two sides of each ping-pong. Children die with the parent
 //! (`PR_SET_PDEATHSIG`), live in one process group per row that is SIGKILLed on
 //! a hang, and the run's iceoryx2 files are removed after each row.
 //!
 //! # Measured
 //!
-//! `cordon-busbench latency` (release, default config: central mode, ~1 µs of
+//! `cordon bench latency` (release, default config: central mode, ~1 µs of
 //! math, futex pinned), this 2-core VM (Intel Xeon, no steal, other load <= 2.4 %
 //! except the 512 rows, 9-19 %), 38 s in all. Tick latency in µs:
 //!
@@ -53,59 +48,54 @@
 //! futex 2.1 / 63 µs. Run-to-run spread on this shared VM: p50 +-15 %, tails
 //! much more.
 
-mod child;
+pub mod child;
 mod report;
 
-use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitCode, ExitStatus, Stdio};
+use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+use cordon_bus::{remove_run, run_leftovers, RunId, WakeStrategy, MAX_AGENTS};
+
+pub use child::{calibrate_math, Lockstep, PingKind, PingPong as PingPongArgs, Role};
 pub use report::{Hops, Quantiles, CSV_HEADER};
 
-use crate::cleanup::{remove_run, run_leftovers};
-use crate::error::BusError;
-use crate::names::RunId;
-use crate::spec::WakeStrategy;
-use child::{agent_file, coord_file, mono_ns, pingpong_file, read_words, world_file};
+use crate::sys::{self, mono_ns};
+use crate::BenchError;
+use child::{agent_file, read_words, COORD_FILE, WORLD_FILE};
 
-/// Building blocks of the benchmark shared with the lockstep benchmark of the
-/// `cordon-busbench` binary (its own child roles); not a stable API.
-#[doc(hidden)]
-pub mod bench {
-    pub use super::child::{
-        answer, dummy_math, event_pingpong_rtt, futex_op, futex_pingpong_rtt, mono_ns, pin, vehicle, PingPongError,
-    };
-    pub use super::{spawn_in_group, wait_or_kill};
-}
-
-/// How often [`run`] polls a child for its exit.
-const POLL: Duration = Duration::from_millis(10);
-
-/// First argument of a child process of the benchmark.
-pub const CHILD_ARG: &str = "__cordon-bus-latency-child";
+/// The first argument of a child process: `cordon-bench child ROLE ...`.
+pub const CHILD_ARG: &str = "child";
 
 /// The default agent counts: 8, 41 (the paper), 128, 512.
 pub const DEFAULT_AGENTS: [u32; 4] = [8, 41, 128, 512];
 
-/// How to start a child: `program args... <role> key=value...`.
+/// How to start a child: `program args... ROLE --flag value...`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct ChildLauncher {
-    /// The executable (it must dispatch `args` to [`child_main`], e.g. through [`maybe_child`]).
+    /// The executable (`cordon-bench`, or anything whose `args` lead to [`child::main`]).
     pub program: PathBuf,
-    /// Arguments before the role; [`ChildLauncher::current_exe`] uses `[CHILD_ARG]`.
+    /// Arguments before the role: `[CHILD_ARG]`.
     pub args: Vec<String>,
 }
 
 impl ChildLauncher {
     /// This executable with [`CHILD_ARG`] (the default).
     pub fn current_exe() -> std::io::Result<Self> {
-        Ok(ChildLauncher { program: std::env::current_exe()?, args: vec![CHILD_ARG.to_owned()] })
+        Ok(Self::with_program(std::env::current_exe()?))
     }
 
-    /// `program CHILD_ARG ...` (e.g. the `cordon-busbench` binary from a test).
+    /// `program child ...` (e.g. the `cordon-bench` binary from a test).
     pub fn with_program(program: impl Into<PathBuf>) -> Self {
         ChildLauncher { program: program.into(), args: vec![CHILD_ARG.to_owned()] }
+    }
+
+    /// Spawns child `role` with `flags` in process group `pgid` (0: a new group led by
+    /// the child), SIGKILLed if this process dies; its stdout is discarded.
+    fn spawn(&self, role: &str, flags: &[String], pgid: i32) -> std::io::Result<Child> {
+        let mut cmd = Command::new(&self.program);
+        cmd.args(&self.args).arg(role).args(flags).stdin(Stdio::null()).stdout(Stdio::null());
+        sys::spawn_in_group(&mut cmd, pgid)
     }
 }
 
@@ -127,14 +117,14 @@ pub struct LatencyConfig {
     pub math_ns: u64,
     /// Round trips per ping-pong pair (4 pairs: event / futex x same / cross
     /// core); 0 skips the floor.
-    pub pingpong_iters: u64,
+    pub pingpong_iters: u32,
     /// Per-tick deadline of the world's `collect` (a control later than this is missing).
     pub tick_deadline: Duration,
-    /// [`crate::BusSpec::pin_cores`] for the futex strategy (default true, like `cordon run`).
+    /// `BusSpec::pin_cores` for the futex strategy (default true, like `cordon run`).
     pub pin_cores: bool,
     /// How to start the children; `None`: [`ChildLauncher::current_exe`].
     pub launcher: Option<ChildLauncher>,
-    /// Prefix of the run ids (`PREFIX-N-strategy`); default `lat<pid>`.
+    /// Prefix of the run ids (`PREFIX-N-fx`, `PREFIX-pp`); default `lat<pid>`.
     pub run_prefix: String,
     /// Directory for the children's record files (a fresh subdirectory per run,
     /// removed afterwards); default the system temp dir.
@@ -163,6 +153,26 @@ impl Default for LatencyConfig {
     }
 }
 
+impl LatencyConfig {
+    fn log(&self, line: String) {
+        if self.progress {
+            eprintln!("{line}");
+        }
+    }
+
+    fn launcher(&self) -> Result<ChildLauncher, BenchError> {
+        match &self.launcher {
+            Some(l) => Ok(l.clone()),
+            None => ChildLauncher::current_exe().map_err(|e| BenchError::io("current_exe", &e)),
+        }
+    }
+
+    /// The ping-pong's run id.
+    fn pingpong_run(&self) -> String {
+        format!("{}-pp", self.run_prefix)
+    }
+}
+
 /// Default measured ticks for N agents: 5000 up to 64 agents (enough for a
 /// p99.9 of 5 samples), 2000 up to 256, then 1000. The default run (8, 41, 128,
 /// 512 agents, both strategies) takes about a minute on 2 cores.
@@ -179,15 +189,15 @@ pub fn default_warmup(ticks: u64) -> u64 {
     (ticks / 10).clamp(20, 200)
 }
 
-/// Parses an agent list such as `"8,41,128,512"`.
+/// Parses an agent list such as `"8,41,128,512"` (each 1..=`MAX_AGENTS`).
 pub fn parse_agents(s: &str) -> Result<Vec<u32>, String> {
     let v: Result<Vec<u32>, String> = s
         .split(',')
         .map(str::trim)
         .filter(|x| !x.is_empty())
         .map(|x| match x.parse::<u32>() {
-            Ok(n) if (1..=crate::MAX_AGENTS).contains(&n) => Ok(n),
-            _ => Err(format!("bad agent count {x:?} (1..={})", crate::MAX_AGENTS)),
+            Ok(n) if (1..=MAX_AGENTS).contains(&n) => Ok(n),
+            _ => Err(format!("bad agent count {x:?} (1..={MAX_AGENTS})")),
         })
         .collect();
     match v {
@@ -219,7 +229,7 @@ pub fn host_info() -> HostInfo {
         })
         .unwrap_or_else(|| "unknown".into());
     let kernel = std::fs::read_to_string("/proc/sys/kernel/osrelease").map(|s| s.trim().to_owned()).unwrap_or_default();
-    HostInfo { cores: crate::pinning::allowed_cpus(usize::MAX).len().max(1), cpu_model, kernel }
+    HostInfo { cores: sys::allowed_cpus().len().max(1), cpu_model, kernel }
 }
 
 /// One row: N agents, one strategy.
@@ -260,7 +270,7 @@ pub struct LatencyRow {
     pub wrong: u64,
     /// Ticks whose globals did not arrive (central mode).
     pub globals_missing: u64,
-    /// iceoryx2 / futex files of the run left after the cleanup.
+    /// iceoryx2 / futex files of the run left after the cleanup (`run_leftovers`).
     pub leftovers: usize,
     /// Why the row failed (a process failed or hung); the numbers are then partial.
     pub error: Option<String>,
@@ -300,38 +310,7 @@ impl LatencyReport {
     }
 }
 
-/// If this process was started as a child of the benchmark (`argv[1] ==
-/// CHILD_ARG`), runs it and returns its exit code. Call first thing in `main`.
-pub fn maybe_child() -> Option<ExitCode> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    (args.first().map(String::as_str) == Some(CHILD_ARG)).then(|| child_main(&args[1..]))
-}
-
-/// Runs a child: `args` = `<role> key=value...` (what follows [`CHILD_ARG`]).
-pub fn child_main(args: &[String]) -> ExitCode {
-    match args.split_first() {
-        Some((role, rest)) => child::run_role(role, rest),
-        None => {
-            eprintln!("{CHILD_ARG}: missing role");
-            ExitCode::from(2)
-        }
-    }
-}
-
 // ---------------------------------------------------------------- parent
-
-/// Iterations of the dummy math that take about `ns` nanoseconds (the fastest
-/// of 20 short runs, so that a preemption does not skew it).
-fn calibrate_math(ns: u64) -> u64 {
-    let n = 200_000u64;
-    let mut best = f64::MAX;
-    for _ in 0..20 {
-        let t = Instant::now();
-        std::hint::black_box(child::dummy_math(n, 1.0));
-        best = best.min(t.elapsed().as_nanos() as f64 / n as f64);
-    }
-    ((ns as f64 / best.max(1e-3)) as u64).max(1)
-}
 
 /// N x the agent's math in one loop, per tick.
 fn inproc_tick(n: u32, iters: u64) -> Quantiles {
@@ -341,7 +320,7 @@ fn inproc_tick(n: u32, iters: u64) -> Quantiles {
         let t0 = mono_ns();
         for id in 0..n {
             let v = child::vehicle(r, id, 1);
-            std::hint::black_box(child::dummy_math(iters, v.pos[0]));
+            std::hint::black_box(child::dummy_math(iters, v.pos.x));
             std::hint::black_box(child::answer(&v));
         }
         out.push(mono_ns() - t0);
@@ -349,137 +328,101 @@ fn inproc_tick(n: u32, iters: u64) -> Quantiles {
     Quantiles::from_ns(&mut out)
 }
 
-struct Spawner<'a> {
-    launcher: &'a ChildLauncher,
-}
-
-impl Spawner<'_> {
-    /// Spawns a child in process group `pgid` (0: a new group led by the child),
-    /// SIGKILLed if the parent dies.
-    fn spawn(&self, role: &str, kv: &[(String, String)], pgid: i32) -> std::io::Result<Child> {
-        let mut cmd = Command::new(&self.launcher.program);
-        cmd.args(&self.launcher.args)
-            .arg(role)
-            .args(kv.iter().map(|(k, v)| format!("{k}={v}")))
-            .stdin(Stdio::null())
-            .stdout(Stdio::null());
-        spawn_in_group(&mut cmd, pgid)
-    }
-}
-
-/// Spawns `cmd` in process group `pgid` (0: a new group led by the child); the
-/// child is SIGKILLed when this process dies (`PR_SET_PDEATHSIG`) and exits
-/// with 70 at once if this process is already gone.
-#[doc(hidden)]
-pub fn spawn_in_group(cmd: &mut Command, pgid: i32) -> std::io::Result<Child> {
-    let parent = std::process::id() as i32;
-    cmd.process_group(pgid);
-    // SAFETY: only async-signal-safe calls between fork and exec.
-    unsafe {
-        cmd.pre_exec(move || {
-            libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL);
-            if libc::getppid() != parent {
-                libc::_exit(70);
-            }
-            Ok(())
-        });
-    }
-    cmd.spawn()
-}
-
-/// Waits for `child` (polling every `poll`) until `deadline`, then SIGKILLs the
-/// group `pgid` and reaps `child`; `None` if it had to be killed.
-#[doc(hidden)]
-pub fn wait_or_kill(child: &mut Child, pgid: i32, deadline: Instant, poll: Duration) -> Option<ExitStatus> {
-    loop {
-        match child.try_wait() {
-            Ok(Some(s)) => return Some(s),
-            Ok(None) if Instant::now() < deadline => std::thread::sleep(poll),
-            _ => {
-                // SAFETY: signalling the process group we created, by id.
-                unsafe { libc::kill(-pgid, libc::SIGKILL) };
-                let _ = child.wait();
-                return None;
-            }
-        }
-    }
-}
-
-/// CPU seconds of this process and its reaped children.
-fn own_cpu_s() -> f64 {
-    let sec = |who| {
-        // SAFETY: zeroed rusage is a valid out-parameter.
-        let mut ru: libc::rusage = unsafe { core::mem::zeroed() };
-        // SAFETY: valid pointer.
-        unsafe { libc::getrusage(who, &mut ru) };
-        let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 / 1e6;
-        tv(ru.ru_utime) + tv(ru.ru_stime)
-    };
-    sec(libc::RUSAGE_SELF) + sec(libc::RUSAGE_CHILDREN)
-}
-
 /// CPU time used by everything but the benchmark between two samples, in % of
 /// all CPUs (clamped at 0; jiffies are coarse: +-1 % on short rows).
 fn other_cpu_pct(a: (Option<(u64, u64, u64)>, f64), b: (Option<(u64, u64, u64)>, f64)) -> Option<f64> {
     let ((s0, t0, i0), (s1, t1, i1)) = (a.0?, b.0?);
-    // SAFETY: plain libc call.
-    let hz = unsafe { libc::sysconf(libc::_SC_CLK_TCK) }.max(1) as f64;
+    let hz = sys::jiffies_per_s();
     let total = (t1 - t0) as f64 / hz;
     let busy = ((t1 - t0) - (i1 - i0) - (s1 - s0)) as f64 / hz;
     (total > 0.0).then(|| (100.0 * (busy - (b.1 - a.1)) / total).max(0.0))
 }
 
-/// A fresh empty directory for one row's record files.
-fn fresh_dir(base: &Path, name: &str) -> Result<PathBuf, BusError> {
-    let dir = base.join(format!("cordon-latency-{name}"));
+fn load_sample() -> (Option<(u64, u64, u64)>, f64) {
+    (sys::cpu_jiffies(), sys::own_cpu_s())
+}
+
+/// A fresh empty directory for one run's record files.
+fn fresh_dir(base: &Path, run: &str) -> Result<PathBuf, BenchError> {
+    let dir = base.join(format!("cordon-latency-{run}"));
     let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir)
-        .map_err(|e| BusError::Io { op: format!("create {}", dir.display()), detail: e.to_string() })?;
+    std::fs::create_dir_all(&dir).map_err(|e| BenchError::io(format!("create {}", dir.display()), &e))?;
     Ok(dir)
 }
 
-fn kv(pairs: &[(&str, String)]) -> Vec<(String, String)> {
-    pairs.iter().map(|(k, v)| ((*k).to_owned(), v.clone())).collect()
-}
-
-fn pingpong(sp: &Spawner, cfg: &LatencyConfig, kind: &'static str, cpus: (u32, u32)) -> Result<PingPong, String> {
-    let run = format!("{}-pp", cfg.run_prefix);
+/// One ping-pong pair pinned to `cpus` (ping, pong).
+fn pingpong(
+    launcher: &ChildLauncher,
+    cfg: &LatencyConfig,
+    kind: PingKind,
+    cpus: (u32, u32),
+) -> Result<PingPong, String> {
+    let run = cfg.pingpong_run();
     let run_id = RunId::new(&run).map_err(|e| e.to_string())?;
     let _ = remove_run(&run_id);
     let dir = fresh_dir(&cfg.work_dir, &run).map_err(|e| e.to_string())?;
     let same = cpus.0 == cpus.1;
-    let base = [
-        ("run", run.clone()),
-        ("dir", dir.display().to_string()),
-        ("iters", cfg.pingpong_iters.to_string()),
-        ("same", u8::from(same).to_string()),
-    ];
-    let with_cpu = |c: u32| {
-        let mut v = kv(&base);
-        v.push(("cpu".into(), c.to_string()));
-        v
+    let out = dir.join(format!("pingpong-{}.bin", kind.as_str()));
+    let side = |cpu, out: Option<PathBuf>| {
+        PingPongArgs { kind, run: run.clone(), iters: cfg.pingpong_iters, cpu: Some(cpu), out }.to_args()
     };
-    let mut pong = sp.spawn(&format!("{kind}-pong"), &with_cpu(cpus.1), 0).map_err(|e| e.to_string())?;
+    let mut pong = launcher.spawn("pong", &side(cpus.1, None), 0).map_err(|e| e.to_string())?;
     let pgid = pong.id() as i32;
-    let ping = sp.spawn(&format!("{kind}-ping"), &with_cpu(cpus.0), pgid);
-    let deadline = Instant::now() + Duration::from_secs(90);
-    let st = match ping {
-        Ok(mut p) => wait_or_kill(&mut p, pgid, deadline, POLL),
+    let st = match launcher.spawn("ping", &side(cpus.0, Some(out.clone())), pgid) {
+        Ok(mut p) => sys::wait_or_kill(&mut p, pgid, Instant::now() + Duration::from_secs(90)),
         Err(e) => {
-            wait_or_kill(&mut pong, pgid, Instant::now(), POLL);
+            sys::wait_or_kill(&mut pong, pgid, Instant::now());
             return Err(e.to_string());
         }
     };
-    wait_or_kill(&mut pong, pgid, Instant::now() + Duration::from_secs(5), POLL);
-    let r = read_words(&pingpong_file(&dir, kind, same));
+    sys::wait_or_kill(&mut pong, pgid, Instant::now() + Duration::from_secs(5));
+    let r = read_words(&out);
     let _ = std::fs::remove_dir_all(&dir);
     let _ = remove_run(&run_id);
-    let mut rtt = r.map_err(|e| format!("{kind} ping-pong ({st:?}): {e}"))?;
-    Ok(PingPong { kind, same_core: same, rtt: Quantiles::from_ns(&mut rtt) })
+    let mut rtt = r.map_err(|e| format!("{} ping-pong ({st:?}): {e}", kind.as_str()))?;
+    Ok(PingPong { kind: kind.as_str(), same_core: same, rtt: Quantiles::from_ns(&mut rtt) })
+}
+
+/// The floor alone: an iceoryx2-event and a raw-futex ping-pong between two
+/// processes, on one core and (with 2+ cores) across two, `cfg.pingpong_iters` round
+/// trips each. A pair that failed has `rtt.n == 0` (and says why on stderr with
+/// `cfg.progress`).
+pub fn floor(cfg: &LatencyConfig) -> Result<Vec<PingPong>, BenchError> {
+    check_run_id("--run", &cfg.pingpong_run())?;
+    let launcher = cfg.launcher()?;
+    let cpus = sys::allowed_cpus();
+    let (c0, c1) = (cpus.first().copied().unwrap_or(0), cpus.get(1).copied());
+    let mut pp = Vec::new();
+    for kind in [PingKind::Event, PingKind::Futex] {
+        for pair in [Some((c0, c0)), c1.map(|c1| (c0, c1))].into_iter().flatten() {
+            let where_ = if pair.0 == pair.1 { "same core" } else { "cross core" };
+            match pingpong(&launcher, cfg, kind, pair) {
+                Ok(p) => {
+                    cfg.log(format!("latency: ping-pong {} {where_}: p50 {:.1} µs", kind.as_str(), p.rtt.p50));
+                    pp.push(p);
+                }
+                Err(e) => {
+                    cfg.log(format!("latency: ping-pong {} {where_}: {e}", kind.as_str()));
+                    pp.push(PingPong { kind: kind.as_str(), same_core: pair.0 == pair.1, rtt: Quantiles::default() });
+                }
+            }
+        }
+    }
+    Ok(pp)
+}
+
+fn check_run_id(arg: &'static str, run: &str) -> Result<RunId, BenchError> {
+    RunId::new(run).map_err(|e| BenchError::Arg { arg, value: run.to_owned(), detail: e.to_string() })
+}
+
+/// A row that failed before it measured anything.
+fn failed_row(mut row: LatencyRow, e: impl ToString) -> LatencyRow {
+    row.error = Some(e.to_string());
+    row
 }
 
 /// Runs one row; failures end up in [`LatencyRow::error`].
-fn run_row(sp: &Spawner, cfg: &LatencyConfig, n: u32, strategy: WakeStrategy, iters: u64) -> LatencyRow {
+fn run_row(launcher: &ChildLauncher, cfg: &LatencyConfig, n: u32, strategy: WakeStrategy, iters: u64) -> LatencyRow {
     let ticks = cfg.ticks.unwrap_or_else(|| default_ticks(n));
     let warmup = cfg.warmup.unwrap_or_else(|| default_warmup(ticks));
     let mut row = LatencyRow {
@@ -510,54 +453,46 @@ fn run_row(sp: &Spawner, cfg: &LatencyConfig, n: u32, strategy: WakeStrategy, it
     let run = format!("{}-{n}-{short}", cfg.run_prefix);
     let run_id = match RunId::new(&run) {
         Ok(r) => r,
-        Err(e) => {
-            row.error = Some(e.to_string());
-            return row;
-        }
+        Err(e) => return failed_row(row, e),
     };
     let _ = remove_run(&run_id);
     let dir = match fresh_dir(&cfg.work_dir, &run) {
         Ok(d) => d,
-        Err(e) => {
-            row.error = Some(e.to_string());
-            return row;
-        }
+        Err(e) => return failed_row(row, e),
     };
-    let common = kv(&[
-        ("run", run.clone()),
-        ("agents", n.to_string()),
-        ("strategy", strategy.to_string()),
-        ("central", u8::from(cfg.central).to_string()),
-        ("ticks", ticks.to_string()),
-        ("warmup", warmup.to_string()),
-        ("iters", iters.to_string()),
-        ("salt", (u64::from(std::process::id()) * 1000 + u64::from(n)).to_string()),
-        ("deadline_ms", cfg.tick_deadline.as_millis().to_string()),
-        ("pin", u8::from(cfg.pin_cores).to_string()),
-        ("dir", dir.display().to_string()),
-    ]);
+    let lockstep = Lockstep {
+        run: run.clone(),
+        agents: n,
+        strategy,
+        central: cfg.central,
+        ticks,
+        warmup,
+        iters,
+        salt: u64::from(std::process::id()) * 1000 + u64::from(n),
+        deadline_ms: cfg.tick_deadline.as_millis() as u64,
+        no_pin: !cfg.pin_cores,
+        dir: Some(dir.clone()),
+    };
+    let flags = lockstep.to_args();
     let mut errors = Vec::new();
-    let load0 = (child::cpu_jiffies(), own_cpu_s());
+    let load0 = load_sample();
     let spawn_ns = mono_ns();
-    let mut world = match sp.spawn("world", &common, 0) {
+    let mut world = match launcher.spawn("world", &flags, 0) {
         Ok(c) => c,
-        Err(e) => {
-            row.error = Some(format!("spawn world: {e}"));
-            return row;
-        }
+        Err(e) => return failed_row(row, format!("spawn world: {e}")),
     };
     let pgid = world.id() as i32;
     let mut others = Vec::new();
     if cfg.central {
-        match sp.spawn("coordinator", &common, pgid) {
+        match launcher.spawn("coordinator", &flags, pgid) {
             Ok(c) => others.push(("coordinator".to_string(), c)),
             Err(e) => errors.push(format!("spawn coordinator: {e}")),
         }
     }
     for id in 0..n {
-        let mut a = common.clone();
-        a.push(("id".into(), id.to_string()));
-        match sp.spawn("agent", &a, pgid) {
+        let mut a = flags.clone();
+        a.extend(["--id".into(), id.to_string()]);
+        match launcher.spawn("agent", &a, pgid) {
             Ok(c) => others.push((format!("agent {id}"), c)),
             Err(e) => {
                 errors.push(format!("spawn agent {id}: {e}"));
@@ -569,24 +504,23 @@ fn run_row(sp: &Spawner, cfg: &LatencyConfig, n: u32, strategy: WakeStrategy, it
     let budget = Duration::from_secs(90)
         + Duration::from_millis(100) * n
         + Duration::from_micros(50 + 60 * u64::from(n)) * total as u32;
-    let status = wait_or_kill(&mut world, pgid, Instant::now() + budget, POLL);
-    match status {
+    match sys::wait_or_kill(&mut world, pgid, Instant::now() + budget) {
         None => errors.push(format!("the world did not finish within {} s (killed)", budget.as_secs())),
         Some(s) if !s.success() => errors.push(format!("the world failed ({s})")),
         _ => {}
     }
     let others_deadline = Instant::now() + Duration::from_secs(20);
     for (name, c) in &mut others {
-        match wait_or_kill(c, pgid, others_deadline, POLL) {
+        match sys::wait_or_kill(c, pgid, others_deadline) {
             Some(s) if s.success() => {}
             Some(s) => errors.push(format!("{name} failed ({s})")),
             None => errors.push(format!("{name} did not exit (killed)")),
         }
     }
-    row.other_cpu_pct = other_cpu_pct(load0, (child::cpu_jiffies(), own_cpu_s()));
-    let world_words = read_words(&world_file(&dir));
-    let agents: Vec<Option<Vec<u64>>> = (0..n).map(|id| read_words(&agent_file(&dir, id)).ok()).collect();
-    let coord = if cfg.central { read_words(&coord_file(&dir)).ok() } else { None };
+    row.other_cpu_pct = other_cpu_pct(load0, load_sample());
+    let world_words = read_words(&dir.join(WORLD_FILE));
+    let agents: Vec<Option<Vec<u64>>> = (0..n).map(|id| read_words(&dir.join(agent_file(id))).ok()).collect();
+    let coord = if cfg.central { read_words(&dir.join(COORD_FILE)).ok() } else { None };
     if cfg.central && coord.is_none() {
         errors.push("no coordinator records".into());
     }
@@ -623,60 +557,25 @@ fn run_row(sp: &Spawner, cfg: &LatencyConfig, n: u32, strategy: WakeStrategy, it
 /// Runs the whole benchmark: the ping-pong floor, then one row per agent count
 /// and strategy. Row failures are reported in [`LatencyRow::error`]; `Err` only
 /// if nothing could be started.
-pub fn run(cfg: &LatencyConfig) -> Result<LatencyReport, BusError> {
+pub fn run(cfg: &LatencyConfig) -> Result<LatencyReport, BenchError> {
+    let bad = |detail: String| BenchError::Arg { arg: "--agents", value: format!("{:?}", cfg.agents), detail };
     if cfg.agents.is_empty() || cfg.strategies.is_empty() {
-        return Err(BusError::InvalidSize { what: "latency config", detail: "no agents or no strategies".into() });
+        return Err(bad("no agents or no strategies".into()));
     }
-    if let Some(&n) = cfg.agents.iter().find(|&&n| n == 0 || n > crate::MAX_AGENTS) {
-        return Err(BusError::InvalidSize {
-            what: "latency config",
-            detail: format!("{n} agents, supported: 1..={}", crate::MAX_AGENTS),
-        });
+    if let Some(&n) = cfg.agents.iter().find(|&&n| n == 0 || n > MAX_AGENTS) {
+        return Err(bad(format!("{n} agents, supported: 1..={MAX_AGENTS}")));
     }
-    RunId::new(&format!("{}-{}-fx", cfg.run_prefix, crate::MAX_AGENTS))?;
-    RunId::new(&format!("{}-pp", cfg.run_prefix))?;
-    let launcher = match &cfg.launcher {
-        Some(l) => l.clone(),
-        None => ChildLauncher::current_exe()
-            .map_err(|e| BusError::Io { op: "current_exe".into(), detail: e.to_string() })?,
-    };
-    let sp = Spawner { launcher: &launcher };
+    check_run_id("--run", &format!("{}-{MAX_AGENTS}-fx", cfg.run_prefix))?;
+    let launcher = cfg.launcher()?;
     let host = host_info();
     let iters = calibrate_math(cfg.math_ns);
-    let log = |s: String| {
-        if cfg.progress {
-            eprintln!("{s}");
-        }
-    };
-    let mut pp = Vec::new();
-    if cfg.pingpong_iters > 0 {
-        let cpus = crate::pinning::allowed_cpus(2);
-        let (c0, c1) = (cpus.first().copied().unwrap_or(0), cpus.get(1).copied());
-        for kind in ["event", "futex"] {
-            for pair in [Some((c0, c0)), c1.map(|c1| (c0, c1))].into_iter().flatten() {
-                match pingpong(&sp, cfg, kind, pair) {
-                    Ok(p) => {
-                        log(format!(
-                            "latency: ping-pong {kind} {}: p50 {:.1} µs",
-                            if p.same_core { "same core" } else { "cross core" },
-                            p.rtt.p50
-                        ));
-                        pp.push(p);
-                    }
-                    Err(e) => {
-                        log(format!("latency: ping-pong {kind}: {e}"));
-                        pp.push(PingPong { kind, same_core: pair.0 == pair.1, rtt: Quantiles::default() });
-                    }
-                }
-            }
-        }
-    }
+    let pingpong = if cfg.pingpong_iters > 0 { floor(cfg)? } else { Vec::new() };
     let mut rows = Vec::new();
     for &n in &cfg.agents {
         for &s in &cfg.strategies {
             let t = Instant::now();
-            let r = run_row(&sp, cfg, n, s, iters);
-            log(format!(
+            let r = run_row(&launcher, cfg, n, s, iters);
+            cfg.log(format!(
                 "latency: N={n} {s}: {} in {:.1} s, tick p50 {:.0} µs p99 {:.0} µs{}",
                 if r.ok() { "ok" } else { "FAILED" },
                 t.elapsed().as_secs_f64(),
@@ -687,5 +586,5 @@ pub fn run(cfg: &LatencyConfig) -> Result<LatencyReport, BusError> {
             rows.push(r);
         }
     }
-    Ok(LatencyReport { host, math_ns: cfg.math_ns, math_iters: iters, rows, pingpong: pp })
+    Ok(LatencyReport { host, math_ns: cfg.math_ns, math_iters: iters, rows, pingpong })
 }

@@ -95,10 +95,11 @@ pub struct Hops {
     /// Central mode: `w0` -> the coordinator starts publishing globals(t).
     pub coord_pub: Quantiles,
     /// Central mode, per agent and tick: how long an agent waited for the
-    /// globals after it had copied the frame (0 if they were already there).
+    /// globals after it had its frame (0 if they were already there).
     pub globals_wait: Quantiles,
-    /// Per agent and tick: the agent's own work, copying the frame out of
-    /// shared memory + the dummy math (excludes every wait and the publish).
+    /// Per agent and tick: the agent's own work, taking its vehicle out of the
+    /// frame + the dummy math (excludes every wait and the publish; the port copies
+    /// and checks the frame inside `wait_frame`, which the wake-up hops hold).
     pub compute: Quantiles,
     /// Per agent and tick: the `publish_control` call (send + wake-up).
     pub ctl_publish: Quantiles,
@@ -385,7 +386,8 @@ impl LatencyReport {
              collect returned with every control (and the globals). publish = the world's publish_frame call, wall \
              time (it includes being preempted by the agents it woke on its own core), [world CPU] = its thread CPU \
              time in that call. frame -> first/median/last agent = w0 -> that \
-             agent's wait_frame returned (min/median/max over agents, per tick). agent compute = frame copy + math. \
+             agent's wait_frame returned (min/median/max over agents, per tick). agent compute = taking its vehicle out of the frame + math (the port copies \
+             and checks the frame inside wait_frame, so that is in the wake-up hops). \
              last ctl -> world = latest agent's publish_control start -> collect returned. agents done = w0 -> that \
              same instant, so tick = agents done + last ctl -> world. in-process = the same math for N agents in one \
              loop, no bus. steal % = /proc/stat steal over the measured ticks; other load % = CPU time of every \
@@ -427,7 +429,7 @@ mod tests {
     fn csv_rows_match_the_header() {
         let row = LatencyRow {
             agents: 3,
-            strategy: crate::WakeStrategy::Futex,
+            strategy: cordon_bus::WakeStrategy::Futex,
             central: true,
             processes: 5,
             ticks: 1,

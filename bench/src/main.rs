@@ -1,0 +1,160 @@
+//! `cordon-bench` (also `cordon bench ...`): the benchmarks, apart from the production
+//! crates. Flags -> the benchmark -> its markdown on stdout.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use cordon_bench::latency::{self, LatencyConfig};
+use cordon_bench::{mission, paper, BenchError};
+use cordon_bus::process::Exit;
+use cordon_bus::WakeStrategy;
+
+#[derive(Parser)]
+#[command(name = "cordon-bench", version, about = "cordon's benchmarks (build with --release)")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Whole in-process missions, one after another on one core: ticks/s and wall time.
+    Mission {
+        #[arg(default_value = "scenarios/paper.toml")]
+        scenario: PathBuf,
+        /// Seeds, inclusive: A..B (or one seed).
+        #[arg(long, default_value = "1..20")]
+        seeds: String,
+        /// Override a scenario key: section.key=value (TOML value syntax). Repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// The scenario's whole mission as real processes (43 for the paper): tick latency
+    /// of the futex design and of the naive events design, the in-process tick cost
+    /// and the ping-pong floor, all in one run.
+    Paper {
+        #[arg(default_value = "scenarios/paper.toml")]
+        scenario: PathBuf,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Override a scenario key: section.key=value (TOML value syntax). Repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Synthetic multi-process lockstep of N agent processes (dummy math), both wake-up
+    /// strategies, broken into hops, beside the ping-pong floor: markdown + CSV.
+    Latency(LatencyArgs),
+    /// A process of the latency benchmark (started by it, not by hand).
+    #[command(hide = true)]
+    Child {
+        #[command(subcommand)]
+        role: latency::Role,
+    },
+}
+
+#[derive(clap::Args)]
+struct LatencyArgs {
+    /// Agent counts.
+    #[arg(long, default_value = "8,41,128,512", value_parser = agent_counts)]
+    agents: AgentCounts,
+    /// Measured ticks per row [default: 5000 for N <= 64, 2000 <= 256, else 1000].
+    #[arg(long)]
+    ticks: Option<u64>,
+    /// Warm-up ticks per row [default: a tenth of the ticks, 20..=200].
+    #[arg(long)]
+    warmup: Option<u64>,
+    /// futex | events | both.
+    #[arg(long, default_value = "both", value_parser = strategies)]
+    strategy: Strategies,
+    /// No coordinator (agents do not wait for globals, like `comm.nav = "local"`).
+    #[arg(long)]
+    local: bool,
+    /// Futex: no CPU pinning.
+    #[arg(long)]
+    no_pin: bool,
+    /// Dummy math per agent and tick (ns).
+    #[arg(long, default_value_t = 1000)]
+    math_ns: u64,
+    /// Round trips per ping-pong pair; 0 skips the floor.
+    #[arg(long, default_value_t = 5000)]
+    pingpong_iters: u32,
+    /// Prefix of the run ids [default: lat<pid>].
+    #[arg(long)]
+    run: Option<String>,
+    /// CSV output.
+    #[arg(long, default_value = "runs/bench/latency.csv")]
+    out: PathBuf,
+}
+
+#[derive(Clone)]
+struct AgentCounts(Vec<u32>);
+
+fn agent_counts(s: &str) -> Result<AgentCounts, String> {
+    latency::parse_agents(s).map(AgentCounts)
+}
+
+#[derive(Clone)]
+struct Strategies(Vec<WakeStrategy>);
+
+fn strategies(s: &str) -> Result<Strategies, String> {
+    match s {
+        "both" => Ok(Strategies(vec![WakeStrategy::Futex, WakeStrategy::Events])),
+        s => s.parse().map(|w| Strategies(vec![w])).map_err(|e: cordon_bus::BusError| e.to_string()),
+    }
+}
+
+fn exit(e: BenchError) -> Exit {
+    if e.is_input() {
+        Exit::Input(e.to_string())
+    } else {
+        Exit::Run(e.to_string())
+    }
+}
+
+fn latency(a: LatencyArgs) -> Result<(), Exit> {
+    let mut cfg = LatencyConfig {
+        agents: a.agents.0,
+        strategies: a.strategy.0,
+        ticks: a.ticks,
+        warmup: a.warmup,
+        central: !a.local,
+        pin_cores: !a.no_pin,
+        math_ns: a.math_ns,
+        pingpong_iters: a.pingpong_iters,
+        progress: true,
+        ..Default::default()
+    };
+    if let Some(r) = a.run {
+        cfg.run_prefix = r;
+    }
+    let rep = latency::run(&cfg).map_err(exit)?;
+    print!("{}", rep.markdown());
+    if let Some(d) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(d).map_err(|e| Exit::Run(format!("{}: {e}", d.display())))?;
+    }
+    rep.write_csv(&a.out).map_err(|e| Exit::Run(format!("{}: {e}", a.out.display())))?;
+    eprintln!("wrote {}", a.out.display());
+    if !rep.all_ok() {
+        return Err(Exit::Run("some rows failed (see the table)".into()));
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let r = match Cli::parse().cmd {
+        Cmd::Child { role } => return latency::child::main(&role),
+        Cmd::Mission { scenario, seeds, set } => cordon::sweep::parse_seeds(&seeds)
+            .map_err(Exit::Input)
+            .and_then(|seeds| mission::run(&scenario, seeds, &set).map_err(exit))
+            .map(|r| print!("{}", r.markdown())),
+        Cmd::Paper { scenario, seed, set } => {
+            paper::run(&scenario, seed, &set).map(|r| print!("{}", r.markdown())).map_err(exit)
+        }
+        Cmd::Latency(a) => latency(a),
+    };
+    match r {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => e.report(),
+    }
+}
