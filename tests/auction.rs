@@ -3,17 +3,11 @@
 //! must reproduce the in-process auction byte for byte, stay within n * eps of the
 //! Hungarian total, and leave nothing behind.
 
-mod common;
-
-use common::{bin, leftovers, paper, root, summary, tmpdir};
+use cordon_testkit::{bin, leftovers, paper, root, serial, summary, tmpdir};
 use std::fs;
 use std::path::Path;
 use std::process::{Command, Stdio};
-use std::sync::Mutex;
 use std::time::Instant;
-
-/// Multi-process runs share 2 cores: one test at a time.
-static SERIAL: Mutex<()> = Mutex::new(());
 
 const SEED: &str = "3";
 /// `cordon_core::auction::EPS_M` (metres) times the 38 UGVs of the paper scenario.
@@ -47,7 +41,7 @@ fn total(dir: &Path) -> f64 {
 
 #[test]
 fn multiprocess_auction_equals_inproc_and_is_within_n_eps_of_hungarian() {
-    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let _g = serial();
     let auction = ["--set", "ugv.assignment=auction"];
     let (inproc, multi, hung) = (tmpdir("auc-in"), tmpdir("auc-multi"), tmpdir("auc-hung"));
     run(&inproc, &[auction[0], auction[1], "--inproc"]);

@@ -1,17 +1,15 @@
 //! The `cordon` binary as a user meets it: bad scenarios, determinism, `check`.
 
-mod common;
-
-use common::{cordon, paper, tmpdir};
+use cordon_testkit::{cordon, paper, root, tmpdir};
 use std::fs;
 
 #[test]
 fn every_bad_scenario_exits_2_with_one_line_naming_file_and_key() {
-    let dir = common::root().join("tests/bad");
+    let dir = root().join("tests/bad");
     let mut n = 0;
     for e in fs::read_dir(&dir).expect("tests/bad") {
         let p = e.expect("entry").path();
-        let rel = p.strip_prefix(common::root()).expect("relative").to_string_lossy().to_string();
+        let rel = p.strip_prefix(root()).expect("relative").to_string_lossy().to_string();
         for sub in ["check", "run"] {
             let out =
                 cordon(&[sub, &rel, "--inproc", "--out", "target/e2e/never"][..if sub == "check" { 2 } else { 5 }]);
@@ -24,7 +22,7 @@ fn every_bad_scenario_exits_2_with_one_line_naming_file_and_key() {
         n += 1;
     }
     assert!(n >= 30, "the bad-input corpus has only {n} files");
-    assert!(!common::root().join("target/e2e/never").exists(), "a bad scenario created the output dir");
+    assert!(!root().join("target/e2e/never").exists(), "a bad scenario created the output dir");
 }
 
 #[test]

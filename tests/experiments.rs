@@ -1,10 +1,8 @@
 //! Experiment knobs and `cordon sweep` (issue: decentralisation experiments).
 
-mod common;
-
-use common::{bin, cordon, paper, root, tmpdir};
 use cordon::inproc;
 use cordon_bus::args::load_model;
+use cordon_testkit::{bin, cordon, paper, root, tmpdir};
 use std::fs;
 use std::process::Command;
 

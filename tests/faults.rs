@@ -2,20 +2,11 @@
 //! coordinator, SIGTERM to `cordon run`, stale resources, bad controls, rogue
 //! publishers and a zoo of misbehaving agents — with real processes and real signals.
 
-mod common;
-
-use common::{bin, leftovers, paper, root, summary, tmpdir};
+use cordon_testkit::{bin, children, gone, leftovers, paper, root, serial, summary, tmpdir};
 use std::fs;
 use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
-use std::sync::Mutex;
 use std::time::{Duration, Instant};
-
-static SERIAL: Mutex<()> = Mutex::new(());
-
-fn lock() -> std::sync::MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
-}
 
 fn args(dir: &Path, extra: &[&str]) -> Vec<String> {
     let mut a: Vec<String> =
@@ -37,21 +28,6 @@ fn spawn(dir: &Path, extra: &[&str]) -> Child {
 
 fn run(dir: &Path, extra: &[&str]) -> Output {
     spawn(dir, extra).wait_with_output().expect("wait")
-}
-
-fn children(pid: u32) -> Vec<(u32, String)> {
-    let mut v = Vec::new();
-    for e in fs::read_dir("/proc").into_iter().flatten().flatten() {
-        let Ok(p) = e.file_name().to_string_lossy().parse::<u32>() else { continue };
-        let Ok(stat) = fs::read_to_string(e.path().join("stat")) else { continue };
-        let (Some(l), Some(r)) = (stat.find('('), stat.rfind(')')) else { continue };
-        let ppid: u32 = stat[r + 2..].split_whitespace().nth(1).and_then(|s| s.parse().ok()).unwrap_or(0);
-        let state = stat[r + 2..].split_whitespace().next().unwrap_or("");
-        if ppid == pid && state != "Z" {
-            v.push((p, stat[l + 1..r].to_string()));
-        }
-    }
-    v
 }
 
 /// Wait until the run has its world, coordinator and n agents.
@@ -81,7 +57,7 @@ fn kill(pid: u32, sig: i32) {
 
 #[test]
 fn killed_agent_with_a_spare_still_completes_and_finds_the_target() {
-    let _g = lock();
+    let _g = serial();
     let d = tmpdir("kill-spare");
     let out =
         run(&d, &["--set", "ugv.count=40", "--set", "run.stop_on_detection=false", "--fault", "ugv:5:crash-at:1200"]);
@@ -100,7 +76,7 @@ fn killed_agent_with_a_spare_still_completes_and_finds_the_target() {
 
 #[test]
 fn killed_agent_without_a_spare_reports_the_gap() {
-    let _g = lock();
+    let _g = serial();
     let d = tmpdir("kill-gap");
     let out = run(
         &d,
@@ -118,26 +94,18 @@ fn killed_agent_without_a_spare_reports_the_gap() {
 fn assert_all_gone(before: &[(u32, String)]) {
     let start = Instant::now();
     while start.elapsed() < Duration::from_secs(2) {
-        if before.iter().all(|(p, _)| !Path::new(&format!("/proc/{p}")).exists() || is_zombie(*p)) {
+        if before.iter().all(|(p, _)| gone(*p)) {
             break;
         }
         std::thread::sleep(Duration::from_millis(20));
     }
-    let alive: Vec<_> =
-        before.iter().filter(|(p, _)| Path::new(&format!("/proc/{p}")).exists() && !is_zombie(*p)).collect();
+    let alive: Vec<_> = before.iter().filter(|(p, _)| !gone(*p)).collect();
     assert!(alive.is_empty(), "still alive 2 s after the fault: {alive:?}");
-}
-
-fn is_zombie(pid: u32) -> bool {
-    fs::read_to_string(format!("/proc/{pid}/stat"))
-        .ok()
-        .and_then(|s| s.rfind(')').map(|i| s[i + 2..].starts_with('Z')))
-        .unwrap_or(true)
 }
 
 #[test]
 fn killed_world_or_coordinator_ends_every_process_and_names_it() {
-    let _g = lock();
+    let _g = serial();
     for (victim, word) in [("cordon-world", "world"), ("cordon-coordina", "coordinator")] {
         let d = tmpdir(&format!("kill-{word}"));
         let child = spawn(&d, &["--set", "run.stop_on_detection=false"]);
@@ -159,7 +127,7 @@ fn killed_world_or_coordinator_ends_every_process_and_names_it() {
 
 #[test]
 fn sigterm_to_cordon_run_stops_cleanly_and_says_interrupted() {
-    let _g = lock();
+    let _g = serial();
     let d = tmpdir("sigterm");
     let child = spawn(&d, &["--set", "run.stop_on_detection=false"]);
     let pid = child.id();
@@ -187,7 +155,7 @@ fn sigterm_to_cordon_run_stops_cleanly_and_says_interrupted() {
 
 #[test]
 fn after_a_crashed_run_clean_removes_its_leftovers_and_a_new_run_works() {
-    let _g = lock();
+    let _g = serial();
     let d = tmpdir("crash");
     let child = spawn(&d, &["--set", "run.stop_on_detection=false"]);
     let pid = child.id();
@@ -217,7 +185,7 @@ fn after_a_crashed_run_clean_removes_its_leftovers_and_a_new_run_works() {
 
 #[test]
 fn the_world_rejects_bad_controls_and_rogue_publishers() {
-    let _g = lock();
+    let _g = serial();
     let d = tmpdir("zoo-bad");
     let out = run(
         &d,
@@ -251,7 +219,7 @@ fn the_world_rejects_bad_controls_and_rogue_publishers() {
 
 #[test]
 fn zoo_hang_ignore_term_and_never_start() {
-    let _g = lock();
+    let _g = serial();
     // hang: lost as hung after the tick deadline; the run completes
     let d = tmpdir("zoo-hang");
     let out = run(&d, &["--set", "run.max_time=10.0", "--tick-deadline-ms", "500", "--fault", "uav:2:hang"]);

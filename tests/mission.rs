@@ -1,15 +1,14 @@
 //! The paper scenario end to end, in process, over seeds 1..20 (issue: core).
 
-mod common;
-
 use cordon::inproc;
 use cordon_bus::args::load_model;
+use cordon_testkit::paper;
 use cordon_world::Detection;
 
 fn mission(seed: u64, extra: &[&str]) -> cordon_world::World {
     let mut set = vec![format!("run.seed={seed}"), "run.stop_on_detection=false".to_string()];
     set.extend(extra.iter().map(|s| s.to_string()));
-    let model = load_model(&common::paper(), &set).expect("paper scenario loads");
+    let model = load_model(&paper(), &set).expect("paper scenario loads");
     inproc::run(&model, &mut [], |_| true).expect("mission runs")
 }
 

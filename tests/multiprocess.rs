@@ -1,21 +1,11 @@
 //! Every vehicle its own process: `cordon run` (no --inproc) and scripts/launch.sh must
 //! reproduce the in-process run byte for byte, leave no process and no iceoryx2 file.
 
-mod common;
-
-use common::{bin, leftovers, paper, root, tmpdir};
+use cordon_testkit::{bin, leftovers, paper, processes, root, serial, tmpdir};
 use std::fs;
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
-use std::sync::Mutex;
 use std::time::{Duration, Instant};
-
-/// Multi-process runs share 2 cores: one test at a time.
-static SERIAL: Mutex<()> = Mutex::new(());
-
-fn lock() -> std::sync::MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
-}
 
 const SEED: &str = "3";
 
@@ -63,23 +53,9 @@ fn same_csvs(a: &Path, b: &Path) {
     }
 }
 
-/// (pid, ppid, comm) of every process.
-fn processes() -> Vec<(u32, u32, String)> {
-    let mut v = Vec::new();
-    for e in fs::read_dir("/proc").into_iter().flatten().flatten() {
-        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else { continue };
-        let Ok(stat) = fs::read_to_string(e.path().join("stat")) else { continue };
-        let (Some(l), Some(r)) = (stat.find('('), stat.rfind(')')) else { continue };
-        let comm = stat[l + 1..r].to_string();
-        let ppid = stat[r + 2..].split_whitespace().nth(1).and_then(|s| s.parse().ok()).unwrap_or(0);
-        v.push((pid, ppid, comm));
-    }
-    v
-}
-
 #[test]
 fn multiprocess_equals_inproc_and_leaves_nothing() {
-    let _g = lock();
+    let _g = serial();
     let a = tmpdir("mp-in");
     let b = tmpdir("mp-multi");
     inproc(&a, &[]);
@@ -90,7 +66,7 @@ fn multiprocess_equals_inproc_and_leaves_nothing() {
     let mut most = 0;
     while start.elapsed() < Duration::from_secs(30) {
         let ps = processes();
-        let n = ps.iter().filter(|(_, pp, c)| *pp == pid && c == "cordon-agent").count();
+        let n = ps.iter().filter(|p| p.ppid == pid && p.comm == "cordon-agent").count();
         most = most.max(n);
         if most == 41 {
             break;
@@ -108,14 +84,14 @@ fn multiprocess_equals_inproc_and_leaves_nothing() {
     assert!(stdout.contains("43 processes"), "{stdout}");
     // Afterwards: none of the run's processes, no iceoryx2 file of the run.
     let ps = processes();
-    assert!(ps.iter().all(|(_, pp, _)| *pp != pid), "a child of the run survived");
+    assert!(ps.iter().all(|p| p.ppid != pid), "a child of the run survived");
     let left = leftovers(&format!("-{pid}"));
     assert!(left.is_empty(), "left behind: {left:?}");
 }
 
 #[test]
 fn multiprocess_local_nav_equals_inproc() {
-    let _g = lock();
+    let _g = serial();
     let a = tmpdir("mpl-in");
     let b = tmpdir("mpl-multi");
     inproc(&a, &["--set", "comm.nav=\"local\""]);
@@ -129,7 +105,7 @@ fn multiprocess_local_nav_equals_inproc() {
 
 #[test]
 fn two_runs_at_once_equal_their_solo_runs() {
-    let _g = lock();
+    let _g = serial();
     let a = tmpdir("two-a");
     let b = tmpdir("two-b");
     let sa = tmpdir("two-solo-a");
@@ -146,7 +122,7 @@ fn two_runs_at_once_equal_their_solo_runs() {
 
 #[test]
 fn launch_script_equals_inproc() {
-    let _g = lock();
+    let _g = serial();
     let a = tmpdir("ls-in");
     let b = tmpdir("ls-out");
     inproc(&a, &[]);
