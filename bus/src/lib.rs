@@ -31,10 +31,10 @@
 //!
 //! # Measured tick latency
 //!
-//! `cargo run --release -p cordon-bus --bin cordon-busbench -- --strategy both`
-//! — 1 world + 41 agent processes, 5000 ticks after 200 warm-up ticks, ~1 µs of
-//! math per agent, no coordinator; latency measured by the world from just
-//! before `publish_frame` to the end of `collect`. This 2-core VM's steal time
+//! `cordon bench latency --agents 41 --local` (the benchmarks live in `bench/`,
+//! crate `cordon-bench`) — 1 world + 41 agent processes, 5000 ticks after 200
+//! warm-up ticks, ~1 µs of math per agent, no coordinator; latency measured by the
+//! world from just before `publish_frame` to the end of `collect`. This 2-core VM's steal time
 //! varies from run to run, and other builds share it: compare rows of one run
 //! only. Ranges over six runs (the upper ends with a concurrent build):
 //!
@@ -44,7 +44,7 @@
 //! | `Futex`, `pin_cores = false`    | 191-222 | 350-515 | 3900-7000   |
 //! | `Futex` (default: pinned)       | 128-165 | 248-455 | 1000-5100   |
 //!
-//! With `--central` (a coordinator publishes globals, agents wait for them;
+//! Without `--local` (a coordinator publishes globals, agents wait for them;
 //! measured on a loaded host): `Events` ~460 µs, `Futex` ~225 µs p50. 1024 agents (`--agents 1024`, 2
 //! cores): all ready after ~8-10 s, `Events` ~33 ms, `Futex` ~20 ms per tick.
 //! The floor, a ping-pong between two processes: iceoryx2 event ~6.5 µs round

@@ -1,7 +1,7 @@
 //! CPU pinning for the `Futex` strategy's per-core fan-out ([`crate::BusSpec::pin_cores`]).
 //!
 //! On this 2-core VM a wake-up that crosses cores costs ~30 µs (the idle vCPU has
-//! to be scheduled by the host; `cordon-busbench` measures a futex ping-pong at
+//! to be scheduled by the host; `cordon bench latency` measures a futex ping-pong at
 //! ~2-3 µs round trip on one core and ~65 µs across cores). With pinning, agent
 //! `id` runs on core slot `id % n_cores`, the world on slot 0 and the coordinator
 //! on the last slot. Agent `c` (the lowest id of slot `c`) is that core's

@@ -338,6 +338,18 @@ fn world(c: &Lockstep) -> Result<(), BenchError> {
     Ok(())
 }
 
+/// How long a coordinator or agent waits for the next frame before it gives up.
+const IDLE: Duration = Duration::from_secs(180);
+
+/// The next frame and when it arrived (CLOCK_MONOTONIC); None at the stop.
+fn next_frame(wait: impl FnOnce(Instant) -> Result<FrameMsg, BusError>) -> Result<Option<(Frame, u64)>, BenchError> {
+    match wait(Instant::now() + IDLE) {
+        Ok(FrameMsg::Frame(f)) => Ok(Some((f, mono_ns()))),
+        Ok(FrameMsg::Stop { .. }) | Err(BusError::Stopped) => Ok(None),
+        Err(e) => Err(e.into()),
+    }
+}
+
 fn agent(c: &Lockstep, id: u32) -> Result<(), BenchError> {
     let spec = c.spec()?;
     let me = spec.shape.fleet.agent(id as usize).ok_or_else(|| BenchError::Arg {
@@ -347,22 +359,15 @@ fn agent(c: &Lockstep, id: u32) -> Result<(), BenchError> {
     })?;
     let mut port = AgentPort::new(&spec, me)?;
     port.announce_ready()?;
-    let idle = Duration::from_secs(180);
     if c.central {
         // Like the real agent: its goal comes first (exercises the goals path).
-        port.wait_goals(1, Instant::now() + idle)?;
+        port.wait_goals(1, Instant::now() + IDLE)?;
     }
     let mut rec = records(c.ticks, AGENT_REC);
     let mut last = None;
     loop {
-        let msg = match port.wait_frame(last, Instant::now() + idle) {
-            Ok(m) => m,
-            Err(BusError::Stopped) => break,
-            Err(e) => return Err(e.into()),
-        };
         // The port has already copied the frame out of shared memory and checked it.
-        let seen = mono_ns();
-        let FrameMsg::Frame(f) = msg else { break };
+        let Some((f, seen)) = next_frame(|dl| port.wait_frame(last, dl))? else { break };
         let tick = f.tick;
         let v = f.vehicle(me).copied().unwrap_or_else(|| vehicle(0, 0, 0));
         drop(f);
@@ -401,13 +406,7 @@ fn coordinator(c: &Lockstep) -> Result<(), BenchError> {
     let mut rec = records(c.ticks, COORD_REC);
     let mut last = None;
     loop {
-        let msg = match port.wait_frame(last, Instant::now() + Duration::from_secs(180)) {
-            Ok(m) => m,
-            Err(BusError::Stopped) => break,
-            Err(e) => return Err(e.into()),
-        };
-        let seen = mono_ns();
-        let FrameMsg::Frame(f) = msg else { break };
+        let Some((f, seen)) = next_frame(|dl| port.wait_frame(last, dl))? else { break };
         let tick = f.tick;
         let publ = mono_ns();
         port.publish_globals(&Globals {
