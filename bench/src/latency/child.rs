@@ -365,9 +365,8 @@ fn agent(c: &Lockstep, id: u32) -> Result<(), BenchError> {
     }
     let mut rec = records(c.ticks, AGENT_REC);
     let mut last = None;
-    loop {
-        // The port has already copied the frame out of shared memory and checked it.
-        let Some((f, seen)) = next_frame(|dl| port.wait_frame(last, dl))? else { break };
+    // The port has already copied the frame out of shared memory and checked it.
+    while let Some((f, seen)) = next_frame(|dl| port.wait_frame(last, dl))? {
         let tick = f.tick;
         let v = f.vehicle(me).copied().unwrap_or_else(|| vehicle(0, 0, 0));
         drop(f);
@@ -405,8 +404,7 @@ fn coordinator(c: &Lockstep) -> Result<(), BenchError> {
     port.announce_ready()?;
     let mut rec = records(c.ticks, COORD_REC);
     let mut last = None;
-    loop {
-        let Some((f, seen)) = next_frame(|dl| port.wait_frame(last, dl))? else { break };
+    while let Some((f, seen)) = next_frame(|dl| port.wait_frame(last, dl))? {
         let tick = f.tick;
         let publ = mono_ns();
         port.publish_globals(&Globals {
