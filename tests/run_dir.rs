@@ -2,9 +2,7 @@
 //! naming --force), writes through a temporary sibling renamed into place at the end,
 //! and `cordon check --json` gives scripts the layout without parsing prose.
 
-mod common;
-
-use common::{cordon, paper, tmpdir};
+use cordon_testkit::{cordon, paper, tmpdir};
 use std::fs;
 
 fn short(dir: &str, extra: &[&str]) -> std::process::Output {

@@ -39,7 +39,7 @@ pub fn run(path: &Path, seeds: RangeInclusive<u64>, set: &[String]) -> Result<Mi
     for m in &models {
         let seed = m.scenario.run.seed;
         let t0 = Instant::now();
-        let w = inproc::run(m, &mut [], |_| true).map_err(|detail| BenchError::Mission { seed, detail })?;
+        let w = inproc::run(m, &mut [], |_| true).map_err(|e| BenchError::Mission { seed, detail: e.to_string() })?;
         rows.push(MissionRow { seed, ticks: w.tick(), wall_s: t0.elapsed().as_secs_f64() });
     }
     Ok(MissionReport { rows, wall_s: start.elapsed().as_secs_f64() })

@@ -81,7 +81,7 @@ pub fn run(path: &Path, seed: u64, set: &[String]) -> Result<PaperReport, BenchE
     let m = crate::load(path, seed, &set)?;
     let bin_dir = bin_dir()?;
     let t0 = Instant::now();
-    let w = inproc::run(&m, &mut [], |_| true).map_err(|detail| BenchError::Mission { seed, detail })?;
+    let w = inproc::run(&m, &mut [], |_| true).map_err(|e| BenchError::Mission { seed, detail: e.to_string() })?;
     let inproc_us = t0.elapsed().as_secs_f64() * 1e6 / w.tick().max(1) as f64;
     let mut designs = Vec::new();
     for strategy in [WakeStrategy::Futex, WakeStrategy::Events] {
@@ -95,7 +95,7 @@ pub fn run(path: &Path, seed: u64, set: &[String]) -> Result<PaperReport, BenchE
             faults: Vec::new(),
             world_args: Vec::new(),
         };
-        launch::launch(&m, &opts).map_err(|detail| BenchError::Launch { strategy: strategy.as_str(), detail })?;
+        launch::launch(&m, &opts).map_err(|e| BenchError::Launch { strategy: strategy.as_str(), detail: e.to_string() })?;
         let v = summary(&out)?;
         let l = &v["tick_latency_us"];
         let q = |k: &str| l[k].as_f64().unwrap_or(f64::NAN);
