@@ -7,6 +7,7 @@
 use cordon_core::assignment::distance_matrix;
 use cordon_core::collision::Shell;
 use cordon_core::navigation::NavParams;
+use cordon_core::partition::{Layout, Partition};
 use cordon_core::rng::{Rng, Stream};
 use cordon_core::V2;
 
@@ -16,20 +17,17 @@ pub const SEED: u64 = 20_250_601;
 /// Sizes of the assignment instances.
 pub const ASSIGNMENT_SIZES: [usize; 3] = [38, 200, 1000];
 
-/// n guard points uniform in the 1.5 km x 1.5 km square centred on the origin (the
-/// paper's area) and n UGVs uniform in the 4.5 km-radius disc (the paper's initial
-/// positions, drawn like `init::initial_state`: sqrt of a uniform radius), as the
-/// `cost[point][vehicle]` Euclidean distance matrix (metres).
+// The assignment instances live in core (core/src/assignment/instances.rs) so that the
+// unit tests there solve the very same ones; it names what it needs through `super::`.
+#[path = "../../src/assignment/instances.rs"]
+mod instances;
+#[allow(unused_imports)]
+pub use instances::{assignment_coords, swarm_coords, Swarm, SWARMS, SWARM_MIN_SEP};
+
+/// [`assignment_coords`] (n guard points uniform in the 1.5 km square, n UGVs uniform in
+/// the 4.5 km disc) as the `cost[point][vehicle]` Euclidean distance matrix (metres).
 pub fn assignment_instance(n: usize) -> Vec<Vec<f64>> {
-    let mut rng = Rng::new(SEED, Stream::UgvInit, n as u64);
-    let points: Vec<V2> = (0..n).map(|_| V2::new(rng.range(-750.0, 750.0), rng.range(-750.0, 750.0))).collect();
-    let vehicles: Vec<V2> = (0..n)
-        .map(|_| {
-            let rad = 4500.0 * rng.uniform().sqrt();
-            let th = rng.range(0.0, std::f64::consts::TAU);
-            V2::new(rad * th.cos(), rad * th.sin())
-        })
-        .collect();
+    let (points, vehicles) = assignment_coords(SEED, n);
     distance_matrix(&points, &vehicles)
 }
 

@@ -1,0 +1,72 @@
+//! Solves the assignment benchmark instances from their coordinates and prints, per
+//! instance: CPU time, total, the solver's counters (auction bids and phases, Dijkstra
+//! augmentations and scanned rows) and how far the dual certificate is from exact.
+//! The numbers behind docs/assignment.md.
+//!
+//! `SCHEDULE="eps0,eps_end,theta;..."` (fractions of the cost scale; `0,0,0` = no
+//! auction) solves with those auction schedules instead of the default one.
+//!
+//! Usage: `cargo run --release -p cordon-core --example assignment_stats -- [NAME...]`
+//! with names among bench-38, bench-200, bench-1000, swarm-1k, swarm-10k (default all).
+
+#[path = "../benches/common/mod.rs"]
+mod common;
+
+use cordon_core::assignment::{assign_points_with_schedule, certify, Solver};
+use cordon_core::V2;
+
+/// CPU time of this thread, ms (Linux; 0 elsewhere): the machine is shared, wall time
+/// says little about the work.
+fn cpu_ms() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next().and_then(|t| t.parse::<f64>().ok()))
+        .map_or(0.0, |ns| ns * 1e-6)
+}
+
+fn main() {
+    let which: Vec<String> = std::env::args().skip(1).collect();
+    let schedules: Option<Vec<(f64, f64, f64)>> = std::env::var("SCHEDULE").ok().map(|s| {
+        s.split(';')
+            .map(|t| {
+                let v: Vec<f64> =
+                    t.split(',').map(|x| x.trim().parse().expect("SCHEDULE: eps0,eps_end,theta")).collect();
+                (v[0], v[1], v[2])
+            })
+            .collect()
+    });
+    let mut instances: Vec<(String, Vec<V2>, Vec<V2>)> = Vec::new();
+    for n in common::ASSIGNMENT_SIZES {
+        let (p, v) = common::assignment_coords(common::SEED, n);
+        instances.push((format!("bench-{n}"), p, v));
+    }
+    for s in &common::SWARMS {
+        let (p, v) = common::swarm_coords(common::SEED, s);
+        instances.push((s.name.to_string(), p, v));
+    }
+    for (name, p, v) in &instances {
+        if !which.is_empty() && !which.contains(name) {
+            continue;
+        }
+        if let Some(list) = &schedules {
+            for &(eps0, eps_end, theta) in list {
+                let t = cpu_ms();
+                let (a, st) = assign_points_with_schedule(p, v, eps0, eps_end, theta).expect("solvable");
+                let ms = cpu_ms() - t;
+                println!("{name}\tschedule {eps0},{eps_end},{theta}\tcpu {ms:.1} ms\ttotal {:.6}\t{st:?}", a.total);
+            }
+            continue;
+        }
+        let t = cpu_ms();
+        let s = Solver::new(p, v).expect("solvable");
+        let ms = cpu_ms() - t;
+        let a = s.assignment().expect("complete");
+        let cert = certify(p, v, &a.vehicle_of_point, &s.duals());
+        println!(
+            "{name}\tcpu {ms:.1} ms\ttotal {:.6}\t{:?}\tcertificate off by {:.2e} m",
+            a.total,
+            s.stats(),
+            cert.worst()
+        );
+    }
+}
