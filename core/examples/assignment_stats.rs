@@ -1,6 +1,7 @@
 //! Solves the assignment benchmark instances from their coordinates and prints, per
 //! instance: CPU time, total, the solver's counters (auction bids and phases, Dijkstra
-//! augmentations and scanned rows) and how far the dual certificate is from exact.
+//! augmentations and scanned rows), how far the dual certificate is from exact, and
+//! the bottleneck assignment's time and values.
 //! The numbers behind docs/assignment.md.
 //!
 //! `SCHEDULE="eps0,eps_end,theta;..."` (fractions of the cost scale; `0,0,0` = no
@@ -12,7 +13,7 @@
 #[path = "../benches/common/mod.rs"]
 mod common;
 
-use cordon_core::assignment::{assign_points_with_schedule, certify, Solver};
+use cordon_core::assignment::{assign_points_with_schedule, bottleneck_points, certify, Solver};
 use cordon_core::V2;
 
 /// CPU time of this thread, ms (Linux; 0 elsewhere): the machine is shared, wall time
@@ -67,6 +68,13 @@ fn main() {
             a.total,
             s.stats(),
             cert.worst()
+        );
+        let t = cpu_ms();
+        let b = bottleneck_points(p, v).expect("solvable");
+        let ms = cpu_ms() - t;
+        println!(
+            "{name}\tbottleneck cpu {ms:.1} ms\tmax {:.3} (min-total max {:.3})\ttotal {:.6}",
+            b.max, a.max, b.total
         );
     }
 }

@@ -2,20 +2,24 @@
 //! bound), then the total among the assignments that reach that minimum.
 //!
 //! 1. The minimum-total assignment (the solver of [`super::Solver`]) with its duals.
-//! 2. The bottleneck value: keep its pairs no longer than the lower bound
-//!    `max(max_p min_v c, max_v min_p c)` (the second term only without spares), then
-//!    for each point left free one minimax augmenting path (Dijkstra where a path costs
-//!    its longest new pair; labels start at the current threshold, which rises to the
-//!    path's value). By Berge's lemma each path's value is at most the optimum, and the
-//!    last threshold is a perfect matching's: it is the optimum.
-//! 3. The total: the pairs longer than the bottleneck become "forbidden" (cost `big`,
-//!    more than any allowed assignment can cost); the duals of step 1 stay feasible
-//!    because costs only grew, so only the points of step 1 that held a forbidden pair
-//!    are freed and augmented again.
+//! 2. A lower bound `t` of the bottleneck: every point needs a vehicle, so
+//!    `t = max_p min_v c`; without spares every vehicle needs a point too, so also
+//!    `max_v min_p c`.
+//! 3. The pairs longer than `t` become "forbidden": cost `big`, so high that an
+//!    assignment with k forbidden pairs costs more than any with fewer (and no lower
+//!    than the real cost). Costs only grew, so the duals of step 1 stay feasible: only
+//!    the points that held a forbidden pair are freed and augmented again (JV
+//!    Dijkstra). No forbidden pair left: `t` is the bottleneck and this is the answer.
+//! 4. Otherwise the matching without its forbidden pairs is a maximum one within `t`.
+//!    For each point left free, one minimax augmenting path (Dijkstra where a path
+//!    costs its longest new pair, labels starting at the threshold, which rises to the
+//!    path's value): by Berge's lemma each value is at most the bottleneck, and the last
+//!    threshold admits a perfect matching, so it is the bottleneck. Step 3 again (from
+//!    step 1's state) with that threshold gives the least total.
 
 use super::costs::{ConstRow, Costs, Masked, MatrixCosts};
-use super::jv::{self, State, NONE};
-use super::kernels::{self, Min2};
+use super::jv::{self, State, Stats, NONE};
+use super::kernels;
 use super::solver::{self, assignment_of, check_coordinates};
 use super::{check, costs::EuclidCosts, finish, AssignError, Assignment};
 use crate::geometry::V2;
@@ -52,10 +56,50 @@ pub fn bottleneck_points(points: &[V2], vehicles: &[V2]) -> Result<Assignment, A
     assignment_of(&c, &s).ok_or(AssignError::NotAMatching { detail: "a point without a vehicle".into() })
 }
 
-/// Steps 1 to 3 on `c` (cost range `scale`, every cost in `[lowest, highest]`).
+/// Steps 1 to 4 on `c` (cost range `scale`, every cost in `[lowest, highest]`).
 fn solve<C: Costs>(c: &C, scale: f64, lowest: f64, highest: f64) -> Result<State, AssignError> {
-    let (mut s, mut st) = solver::solve(c, scale)?;
-    let limit = bottleneck_value(c, &s)?;
+    let (s0, mut st) = solver::solve(c, scale)?;
+    let t = lower_bound(c, &s0);
+    let s = within(c, &s0, t, lowest, highest, &mut st)?;
+    let over: Vec<usize> = (0..s.real_rows).filter(|&i| c.cost(i, s.x[i]) > t).collect();
+    if over.is_empty() {
+        return Ok(s);
+    }
+    let t = raise(c, &s, over, t)?;
+    let s = within(c, &s0, t, lowest, highest, &mut st)?;
+    match (0..s.real_rows).find(|&i| c.cost(i, s.x[i]) > t) {
+        Some(p) => Err(AssignError::NotAMatching { detail: format!("point {p} above the bottleneck {t}") }),
+        None => Ok(s),
+    }
+}
+
+/// Step 2: `max_p min_v c`, and `max_v min_p c` too without spares.
+fn lower_bound<C: Costs>(c: &C, s: &State) -> f64 {
+    let (nr, n) = (s.real_rows, s.size());
+    let zeros = vec![0.0; n];
+    let mut t = (0..nr).map(|i| kernels::min2(&c.row(i), &zeros).u1).fold(f64::NEG_INFINITY, f64::max);
+    if nr == n {
+        let mut d = vec![f64::INFINITY; n];
+        let mut pred = vec![NONE; n];
+        for i in 0..nr {
+            kernels::relax::<false, _>(&c.row(i), 0.0, i, &zeros, &mut d, &mut pred);
+        }
+        t = d.iter().fold(t, |t, &x| t.max(x));
+    }
+    t
+}
+
+/// Step 3: the least-total assignment of `c` with every pair above `limit` forbidden,
+/// warm-started from the optimal state `s0` of `c` itself.
+fn within<C: Costs>(
+    c: &C,
+    s0: &State,
+    limit: f64,
+    lowest: f64,
+    highest: f64,
+    st: &mut Stats,
+) -> Result<State, AssignError> {
+    let mut s = s0.clone();
     for i in 0..s.real_rows {
         let j = s.x[i];
         if c.cost(i, j) > limit {
@@ -63,47 +107,27 @@ fn solve<C: Costs>(c: &C, scale: f64, lowest: f64, highest: f64) -> Result<State
             s.y[j] = NONE;
         }
     }
-    // an assignment with a forbidden pair costs at least big + (n - 1) lowest, more than
-    // n limit, which an allowed one costs at most; and no cost may decrease (the duals)
+    // k forbidden pairs cost at least k big + (n - k) lowest, more than k - 1 of them
+    // and n - k + 1 allowed pairs (at most limit each); and no cost may decrease
     let n = s.real_rows as f64;
     let big = (limit + n * (limit - lowest) + limit.abs().max(1.0)).max(highest);
-    jv::augment_all(&Masked { inner: c, limit, big }, &mut s, &mut st)?;
-    match (0..s.real_rows).find(|&i| c.cost(i, s.x[i]) > limit) {
-        Some(p) => Err(AssignError::NotAMatching { detail: format!("point {p} above the bottleneck {limit}") }),
-        None => Ok(s),
-    }
+    jv::augment_all(&Masked { inner: c, limit, big }, &mut s, st)?;
+    Ok(s)
 }
 
-/// Step 2: the smallest `t` such that every point can get a vehicle within `t`, from
-/// the minimum-total state `s`.
-fn bottleneck_value<C: Costs>(c: &C, s: &State) -> Result<f64, AssignError> {
+/// Step 4: the bottleneck, from `s` (a maximum matching within `t` once the points
+/// `over` are freed).
+fn raise<C: Costs>(c: &C, s: &State, over: Vec<usize>, mut t: f64) -> Result<f64, AssignError> {
     let (nr, n) = (s.real_rows, s.size());
-    let zeros = vec![0.0; n];
-    let mut t = f64::NEG_INFINITY;
-    for i in 0..nr {
-        let m: Min2 = kernels::min2(&c.row(i), &zeros);
-        t = t.max(m.u1);
+    let (mut x, mut y) = (s.x.clone(), s.y.clone());
+    for &i in &over {
+        y[x[i]] = NONE;
+        x[i] = NONE;
     }
     let mut d = vec![f64::INFINITY; n];
     let mut pred = vec![NONE; n];
-    if nr == n {
-        // without spares every vehicle takes a point: its nearest bounds the maximum
-        for i in 0..nr {
-            kernels::relax::<false, _>(&c.row(i), 0.0, i, &zeros, &mut d, &mut pred);
-        }
-        t = d.iter().fold(t, |t, &x| t.max(x));
-    }
-    let (mut x, mut y) = (s.x.clone(), s.y.clone());
-    let mut free = Vec::new();
-    for (i, xi) in x.iter_mut().enumerate().take(nr) {
-        if c.cost(i, *xi) > t {
-            y[*xi] = NONE;
-            *xi = NONE;
-            free.push(i);
-        }
-    }
     let mut w = vec![0.0; n];
-    for f in free {
+    for f in over {
         d.fill(f64::INFINITY);
         w.fill(0.0);
         let (mut i, mut base) = (f, t);

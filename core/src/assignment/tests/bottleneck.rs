@@ -80,3 +80,29 @@ fn bottleneck_matches_the_previous_algorithm_and_the_coordinate_version() {
     let c = distance_matrix(&p, &v);
     assert_eq!(bottleneck(&c).unwrap().max, reference_bottleneck(&c));
 }
+
+#[test]
+fn a_bottleneck_above_the_lower_bound_is_found() {
+    // the lower bound max(row minima, column minima) is 3; the bottleneck is 9
+    let c = vec![vec![1.0, 9.0, 9.0], vec![1.0, 9.0, 9.0], vec![1.0, 2.0, 3.0]];
+    let b = bottleneck(&c).unwrap();
+    let (_, (mx, tot)) = brute_both(&c);
+    assert_eq!((b.max, b.total), (9.0, tot));
+    assert_eq!(mx, 9.0);
+    // the same with a spare column, and on random instances where it happens often
+    let c = vec![vec![1.0, 9.0, 9.0, 20.0], vec![1.0, 9.0, 9.0, 20.0], vec![1.0, 2.0, 3.0, 0.5]];
+    assert_eq!(bottleneck(&c).unwrap().max, brute_both(&c).1 .0);
+    let mut rng = Rng::new(43, Stream::Target, 0);
+    let mut raised = 0;
+    for _ in 0..200 {
+        let c: Vec<Vec<f64>> = (0..6).map(|_| (0..6).map(|_| rng.range(0.0, 1.0).powi(3)).collect()).collect();
+        let b = bottleneck(&c).unwrap();
+        let (_, (mx, tot)) = brute_both(&c);
+        assert_eq!(b.max, mx);
+        assert!((b.total - tot).abs() <= 1e-12);
+        let rows = (0..6).map(|i| c[i].iter().copied().fold(f64::INFINITY, f64::min)).fold(0.0, f64::max);
+        let cols = (0..6).map(|j| (0..6).map(|i| c[i][j]).fold(f64::INFINITY, f64::min)).fold(0.0, f64::max);
+        raised += usize::from(mx > rows.max(cols));
+    }
+    assert!(raised > 10, "only {raised} instances exercise the raise");
+}
