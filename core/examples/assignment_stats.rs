@@ -5,7 +5,8 @@
 //! The numbers behind docs/assignment.md.
 //!
 //! `SCHEDULE="eps0,eps_end,theta;..."` (fractions of the cost scale; `0,0,0` = no
-//! auction) solves with those auction schedules instead of the default one.
+//! auction) solves with those auction schedules instead of the default one (median CPU
+//! time of repeated solves, about a second of them).
 //!
 //! Usage: `cargo run --release -p cordon-core --example assignment_stats -- [NAME...]`
 //! with names among bench-38, bench-200, bench-1000, swarm-1k, swarm-10k (default all).
@@ -16,13 +17,15 @@ mod common;
 use cordon_core::assignment::{assign_points_with_schedule, bottleneck_points, certify, Solver};
 use cordon_core::V2;
 
-/// CPU time of this thread, ms (Linux; 0 elsewhere): the machine is shared, wall time
-/// says little about the work.
+/// CPU time of this thread, ms (the machine is shared: wall time says less about
+/// the work).
 fn cpu_ms() -> f64 {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next().and_then(|t| t.parse::<f64>().ok()))
-        .map_or(0.0, |ns| ns * 1e-6)
+    let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes the timespec it is given
+    if unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) } != 0 {
+        return 0.0;
+    }
+    t.tv_sec as f64 * 1e3 + t.tv_nsec as f64 * 1e-6
 }
 
 fn main() {
@@ -51,10 +54,18 @@ fn main() {
         }
         if let Some(list) = &schedules {
             for &(eps0, eps_end, theta) in list {
-                let t = cpu_ms();
-                let (a, st) = assign_points_with_schedule(p, v, eps0, eps_end, theta).expect("solvable");
-                let ms = cpu_ms() - t;
-                println!("{name}\tschedule {eps0},{eps_end},{theta}\tcpu {ms:.1} ms\ttotal {:.6}\t{st:?}", a.total);
+                // the median of `reps` solves: reps such that they take about a second
+                let mut times = Vec::new();
+                let mut out = None;
+                while times.len() < 3 || (times.iter().sum::<f64>() < 1000.0 && times.len() < 1001) {
+                    let t = cpu_ms();
+                    out = Some(assign_points_with_schedule(p, v, eps0, eps_end, theta).expect("solvable"));
+                    times.push(cpu_ms() - t);
+                }
+                times.sort_by(f64::total_cmp);
+                let ms = times[times.len() / 2];
+                let (a, st) = out.expect("one solve");
+                println!("{name}\tschedule {eps0},{eps_end},{theta}\tcpu {ms:.3} ms\ttotal {:.6}\t{st:?}", a.total);
             }
             continue;
         }

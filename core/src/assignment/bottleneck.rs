@@ -76,15 +76,15 @@ fn solve<C: Costs>(c: &C, scale: f64, lowest: f64, highest: f64) -> Result<State
 /// Step 2: `max_p min_v c`, and `max_v min_p c` too without spares.
 fn lower_bound<C: Costs>(c: &C, s: &State) -> f64 {
     let (nr, n) = (s.real_rows, s.size());
-    let zeros = vec![0.0; n];
+    let zeros = s.live_zeros();
     let mut t = (0..nr).map(|i| kernels::min2(&c.row(i), &zeros).u1).fold(f64::NEG_INFINITY, f64::max);
     if nr == n {
-        let mut d = vec![f64::INFINITY; n];
-        let mut pred = vec![NONE; n];
+        let mut d = vec![f64::INFINITY; zeros.len()];
+        let mut pred = vec![NONE; zeros.len()];
         for i in 0..nr {
             kernels::relax::<false, _>(&c.row(i), 0.0, i, &zeros, &mut d, &mut pred);
         }
-        t = d.iter().fold(t, |t, &x| t.max(x));
+        t = d.iter().zip(&zeros).filter(|(_, &z)| z == 0.0).fold(t, |t, (&x, _)| t.max(x));
     }
     t
 }
@@ -118,18 +118,19 @@ fn within<C: Costs>(
 /// Step 4: the bottleneck, from `s` (a maximum matching within `t` once the points
 /// `over` are freed).
 fn raise<C: Costs>(c: &C, s: &State, over: Vec<usize>, mut t: f64) -> Result<f64, AssignError> {
-    let (nr, n) = (s.real_rows, s.size());
+    let nr = s.real_rows;
     let (mut x, mut y) = (s.x.clone(), s.y.clone());
     for &i in &over {
         y[x[i]] = NONE;
         x[i] = NONE;
     }
-    let mut d = vec![f64::INFINITY; n];
-    let mut pred = vec![NONE; n];
-    let mut w = vec![0.0; n];
+    let zeros = s.live_zeros();
+    let mut d = vec![f64::INFINITY; zeros.len()];
+    let mut pred = vec![NONE; zeros.len()];
+    let mut w = zeros.clone();
     for f in over {
         d.fill(f64::INFINITY);
-        w.fill(0.0);
+        w.copy_from_slice(&zeros);
         let (mut i, mut base) = (f, t);
         let sink = loop {
             let (m, jm) = if i < nr {
@@ -172,9 +173,9 @@ mod tests {
     #[test]
     fn a_dummy_row_never_raises_the_bottleneck() {
         // a row of f64::MIN against w = 0 keeps the label at the base
-        let w = vec![0.0; 3];
-        let mut d = vec![f64::INFINITY; 3];
-        let mut pred = vec![NONE; 3];
+        let w = [0.0, 0.0, 0.0, f64::NEG_INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY, -1.0 / 0.0];
+        let mut d = vec![f64::INFINITY; 8];
+        let mut pred = vec![NONE; 8];
         let (m, j) = kernels::relax::<true, _>(&ConstRow(f64::MIN), 2.5, 0, &w, &mut d, &mut pred);
         assert_eq!((m, j), (2.5, 0));
         assert!(ConstRow(f64::MIN).at(1) < -1e300);

@@ -3,7 +3,7 @@
 //! everywhere and `v_j = 0` on the spares. Linear-programming duality then proves the
 //! total minimal; checking it costs one pass over all pairs, on the fly.
 
-use super::costs::{Costs, EuclidCosts};
+use super::costs::{padded, Costs, EuclidCosts};
 use super::kernels;
 use super::solver::Duals;
 use crate::geometry::V2;
@@ -30,9 +30,15 @@ impl Violation {
 /// Check `duals` against the assignment `vehicle_of_point` of `points` to `vehicles`
 /// (Euclidean costs, metres; removed vehicles have `v = -inf`, a point without a
 /// vehicle is given as `usize::MAX` and is skipped). O(points x vehicles) time, O(n)
-/// memory.
+/// memory. Inconsistent lengths give an infinite violation.
 pub fn certify(points: &[V2], vehicles: &[V2], vehicle_of_point: &[usize], duals: &Duals) -> Violation {
+    let inf = f64::INFINITY;
+    if duals.u.len() != points.len() || duals.v.len() != vehicles.len() || vehicle_of_point.len() != points.len() {
+        return Violation { negative_reduced_cost: inf, assigned_slack: inf, spare_dual: inf };
+    }
     let c = EuclidCosts::new(points, vehicles);
+    let mut w = duals.v.clone();
+    w.resize(padded(vehicles.len()), f64::NEG_INFINITY);
     let mut held = vec![false; vehicles.len()];
     let mut worst = Violation { negative_reduced_cost: 0.0, assigned_slack: 0.0, spare_dual: 0.0 };
     for (i, &j) in vehicle_of_point.iter().enumerate() {
@@ -40,7 +46,7 @@ pub fn certify(points: &[V2], vehicles: &[V2], vehicle_of_point: &[usize], duals
             continue;
         }
         held[j] = true;
-        let m = kernels::min2(&c.row(i), &duals.v);
+        let m = kernels::min2(&c.row(i), &w);
         worst.negative_reduced_cost = worst.negative_reduced_cost.max(duals.u[i] - m.u1);
         let slack = (c.cost(i, j) - duals.u[i] - duals.v[j]).abs();
         worst.assigned_slack = worst.assigned_slack.max(slack);

@@ -6,16 +6,23 @@ use crate::geometry::V2;
 #[cfg(target_arch = "x86_64")]
 use std::arch::x86_64::*;
 
+/// Columns come in chunks of 8 to the scan kernels: every per-column array of the solver
+/// is this long, the columns past the real ones being "dead" (`v = -inf`).
+pub(crate) fn padded(cols: usize) -> usize {
+    cols.div_ceil(8) * 8
+}
+
 /// The costs of one row, metres, read by the scan kernels.
 pub(crate) trait RowCost {
     /// Columns this row has costs for.
     fn len(&self) -> usize;
     /// Cost of column `j < len()`.
     fn at(&self, j: usize) -> f64;
-    /// Costs of columns `j0 .. j0 + 8`, each computed exactly as [`RowCost::at`].
+    /// Costs of columns `j0 .. j0 + 8`, each computed exactly as [`RowCost::at`]; the
+    /// lanes at `len()` and beyond hold any value (their columns are dead).
     ///
     /// # Safety
-    /// `j0 + 8 <= len()`, and the CPU has AVX-512F.
+    /// `j0 % 8 == 0` and `j0 < len()`, and the CPU has AVX-512F.
     #[cfg(target_arch = "x86_64")]
     unsafe fn at8(&self, j0: usize) -> __m512d;
     /// Lower bounds of [`RowCost::at8`], lane by lane (NaN allowed: "no bound"); cheaper
@@ -29,10 +36,11 @@ pub(crate) trait RowCost {
         // SAFETY: the caller's contract is that of at8
         unsafe { self.at8(j0) }
     }
-    /// Costs of columns `j0 .. j0 + 4`, each computed exactly as [`RowCost::at`].
+    /// Costs of columns `j0 .. j0 + 4`, each computed exactly as [`RowCost::at`]; the
+    /// lanes at `len()` and beyond hold any value.
     ///
     /// # Safety
-    /// `j0 + 4 <= len()`, and the CPU has AVX.
+    /// `j0 % 4 == 0` and `j0 < padded(len())`, and the CPU has AVX2.
     #[cfg(target_arch = "x86_64")]
     unsafe fn at4(&self, j0: usize) -> __m256d;
 }
@@ -87,17 +95,34 @@ impl RowCost for SliceRow<'_> {
     fn at(&self, j: usize) -> f64 {
         self.0[j]
     }
+    /// A masked load past the end of the row (the lanes there read as 0).
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     unsafe fn at8(&self, j0: usize) -> __m512d {
-        // SAFETY: j0 + 8 <= len (the caller's contract)
-        unsafe { _mm512_loadu_pd(self.0.as_ptr().add(j0)) }
+        let rest = self.0.len() - j0;
+        // SAFETY: j0 < len (the caller's contract); past len only masked-off lanes
+        unsafe {
+            if rest >= 8 {
+                _mm512_loadu_pd(self.0.as_ptr().add(j0))
+            } else {
+                _mm512_maskz_loadu_pd(((1u32 << rest) - 1) as u8, self.0.as_ptr().add(j0))
+            }
+        }
     }
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     unsafe fn at4(&self, j0: usize) -> __m256d {
-        // SAFETY: j0 + 4 <= len (the caller's contract)
-        unsafe { _mm256_loadu_pd(self.0.as_ptr().add(j0)) }
+        let rest = self.0.len().saturating_sub(j0);
+        // SAFETY: j0 + 4 <= len, or only the lanes before len are loaded (none if j0 >= len)
+        unsafe {
+            if rest >= 4 {
+                _mm256_loadu_pd(self.0.as_ptr().add(j0))
+            } else {
+                let lane = |k: usize| if k < rest { -1i64 } else { 0 };
+                let mask = _mm256_setr_epi64x(lane(0), lane(1), lane(2), lane(3));
+                _mm256_maskload_pd(self.0.as_ptr().wrapping_add(j0), mask)
+            }
+        }
     }
 }
 
@@ -128,19 +153,27 @@ impl Costs for MatrixCosts<'_> {
 /// exactly as [`super::distance_matrix`] computes them (the same bits).
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct EuclidCosts {
-    pub px: Vec<f64>,
-    pub py: Vec<f64>,
-    pub vx: Vec<f64>,
-    pub vy: Vec<f64>,
+    px: Vec<f64>,
+    py: Vec<f64>,
+    /// Vehicle coordinates, padded to [`padded`] with copies of the last vehicle.
+    vx: Vec<f64>,
+    vy: Vec<f64>,
+    cols: usize,
 }
 
 impl EuclidCosts {
     pub fn new(points: &[V2], vehicles: &[V2]) -> Self {
+        let cols = vehicles.len();
+        let last = vehicles.last().copied().unwrap_or_else(V2::zeros);
+        let pad = |f: fn(&V2) -> f64| -> Vec<f64> {
+            vehicles.iter().chain(std::iter::repeat_n(&last, padded(cols) - cols)).map(f).collect()
+        };
         EuclidCosts {
             px: points.iter().map(|p| p.x).collect(),
             py: points.iter().map(|p| p.y).collect(),
-            vx: vehicles.iter().map(|v| v.x).collect(),
-            vy: vehicles.iter().map(|v| v.y).collect(),
+            vx: pad(|v| v.x),
+            vy: pad(|v| v.y),
+            cols,
         }
     }
 }
@@ -157,13 +190,15 @@ pub(crate) fn dist(ax: f64, ay: f64, bx: f64, by: f64) -> f64 {
 pub(crate) struct EuclidRow<'a> {
     x: f64,
     y: f64,
+    /// Padded: `padded(cols)` long.
     vx: &'a [f64],
     vy: &'a [f64],
+    cols: usize,
 }
 
 impl RowCost for EuclidRow<'_> {
     fn len(&self) -> usize {
-        self.vx.len()
+        self.cols
     }
     #[inline(always)]
     fn at(&self, j: usize) -> f64 {
@@ -172,7 +207,7 @@ impl RowCost for EuclidRow<'_> {
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     unsafe fn at8(&self, j0: usize) -> __m512d {
-        // SAFETY: j0 + 8 <= len = vx.len() = vy.len() (the caller's contract)
+        // SAFETY: j0 % 8 == 0 and j0 < cols, so j0 + 8 <= padded(cols) = vx.len() = vy.len()
         unsafe {
             let dx = _mm512_sub_pd(_mm512_set1_pd(self.x), _mm512_loadu_pd(self.vx.as_ptr().add(j0)));
             let dy = _mm512_sub_pd(_mm512_set1_pd(self.y), _mm512_loadu_pd(self.vy.as_ptr().add(j0)));
@@ -186,7 +221,7 @@ impl RowCost for EuclidRow<'_> {
     #[inline(always)]
     unsafe fn lb8(&self, j0: usize) -> __m512d {
         const SHRINK: f64 = 1.0 - 1.0 / 4096.0;
-        // SAFETY: j0 + 8 <= len = vx.len() = vy.len() (the caller's contract)
+        // SAFETY: j0 % 8 == 0 and j0 < cols, so j0 + 8 <= padded(cols) = vx.len() = vy.len()
         unsafe {
             let dx = _mm512_sub_pd(_mm512_set1_pd(self.x), _mm512_loadu_pd(self.vx.as_ptr().add(j0)));
             let dy = _mm512_sub_pd(_mm512_set1_pd(self.y), _mm512_loadu_pd(self.vy.as_ptr().add(j0)));
@@ -197,7 +232,7 @@ impl RowCost for EuclidRow<'_> {
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     unsafe fn at4(&self, j0: usize) -> __m256d {
-        // SAFETY: j0 + 4 <= len = vx.len() = vy.len() (the caller's contract)
+        // SAFETY: j0 % 4 == 0 and j0 < padded(cols), so j0 + 4 <= padded(cols) = vx.len()
         unsafe {
             let dx = _mm256_sub_pd(_mm256_set1_pd(self.x), _mm256_loadu_pd(self.vx.as_ptr().add(j0)));
             let dy = _mm256_sub_pd(_mm256_set1_pd(self.y), _mm256_loadu_pd(self.vy.as_ptr().add(j0)));
@@ -215,12 +250,12 @@ impl Costs for EuclidCosts {
         self.px.len()
     }
     fn cols(&self) -> usize {
-        self.vx.len()
+        self.cols
     }
     #[inline]
     fn row(&self, i: usize) -> EuclidRow<'_> {
-        let n = self.vx.len();
-        EuclidRow { x: self.px[i], y: self.py[i], vx: &self.vx[..n], vy: &self.vy[..n] }
+        let n = padded(self.cols);
+        EuclidRow { x: self.px[i], y: self.py[i], vx: &self.vx[..n], vy: &self.vy[..n], cols: self.cols }
     }
 }
 

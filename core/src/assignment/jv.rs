@@ -9,23 +9,24 @@
 //! feasibility, with equality on the matched pair). A removed column has
 //! `v = -inf`: it constrains nothing and no scan ever picks it.
 
-use super::costs::{ConstRow, Costs, RowCost};
+use super::costs::{padded, ConstRow, Costs, RowCost};
 use super::kernels::{self, Min2};
 use super::AssignError;
 
 /// No row / no column.
 pub(crate) const NONE: usize = usize::MAX;
 
-/// Matching and column duals (metres) of the squared problem.
+/// Matching and column duals (metres) of the squared problem. The column arrays are
+/// [`padded`] with dead columns.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct State {
     /// Rows below this are guard points, the others dummies.
     pub real_rows: usize,
     /// Column of each row (NONE: free, or no longer in the problem).
     pub x: Vec<usize>,
-    /// Row of each column (NONE: free, or removed).
+    /// Row of each column (NONE: free, removed or padding).
     pub y: Vec<usize>,
-    /// Column duals; `-inf` for a removed column.
+    /// Column duals; `-inf` for a removed or padding column.
     pub v: Vec<f64>,
     /// Rows in the problem (a dummy leaves with a lost vehicle, a point when no
     /// vehicle is left for it).
@@ -48,18 +49,20 @@ pub struct Stats {
 impl State {
     /// `rows` points, `cols >= rows` columns: nothing assigned, `v = 0`.
     pub fn new(rows: usize, cols: usize) -> Self {
-        State {
-            real_rows: rows,
-            x: vec![NONE; cols],
-            y: vec![NONE; cols],
-            v: vec![0.0; cols],
-            row_alive: vec![true; cols],
-        }
+        let mut v = vec![0.0; padded(cols)];
+        v[cols..].fill(f64::NEG_INFINITY);
+        State { real_rows: rows, x: vec![NONE; cols], y: vec![NONE; padded(cols)], v, row_alive: vec![true; cols] }
     }
 
-    /// Rows of the square problem (points and dummies, alive or not).
+    /// Rows of the square problem (points and dummies, alive or not) = real columns.
     pub fn size(&self) -> usize {
         self.x.len()
+    }
+
+    /// `0` on the live columns, `-inf` on the others (removed, padding): the `w` of a
+    /// plain scan.
+    pub fn live_zeros(&self) -> Vec<f64> {
+        self.v.iter().map(|&v| if v == f64::NEG_INFINITY { v } else { 0.0 }).collect()
     }
 
     /// Live rows without a column, in index order.
@@ -128,15 +131,16 @@ impl Work {
 /// One shortest augmenting path from free row `f` (Dijkstra on the reduced costs, a
 /// dense scan of the columns per row), then the dual update (`v` decreases on the
 /// columns reached before the free one, which keeps every reduced cost >= 0 and makes
-/// the path tight) and the flip of the matching along the path. Returns the rows whose
-/// column changed (f first).
+/// the path tight) and the flip of the matching along the path. The rows whose column
+/// changed go to `changed` (f first), if given.
 pub(crate) fn augment<C: Costs>(
     c: &C,
     s: &mut State,
     f: usize,
     ws: &mut Work,
     st: &mut Stats,
-) -> Result<Vec<usize>, AssignError> {
+    mut changed: Option<&mut Vec<usize>>,
+) -> Result<(), AssignError> {
     ws.d.fill(f64::INFINITY);
     ws.w.copy_from_slice(&s.v);
     ws.ready.clear();
@@ -168,11 +172,12 @@ pub(crate) fn augment<C: Costs>(
     for &(j, dj) in &ws.ready[..ws.ready.len() - 1] {
         s.v[j] += dj - delta;
     }
-    let mut changed = Vec::new();
     let mut j = sink;
     loop {
         let i = ws.pred[j];
-        changed.push(i);
+        if let Some(ch) = changed.as_deref_mut() {
+            ch.push(i);
+        }
         s.y[j] = i;
         let prev = std::mem::replace(&mut s.x[i], j);
         if i == f {
@@ -180,16 +185,18 @@ pub(crate) fn augment<C: Costs>(
         }
         j = prev;
     }
-    changed.reverse();
-    Ok(changed)
+    if let Some(ch) = changed {
+        ch.reverse();
+    }
+    Ok(())
 }
 
 /// One augmentation per free live row: afterwards every live row is matched and the
 /// matching is optimal for the current duals.
 pub(crate) fn augment_all<C: Costs>(c: &C, s: &mut State, st: &mut Stats) -> Result<(), AssignError> {
-    let mut ws = Work::new(s.size());
+    let mut ws = Work::new(s.v.len());
     for f in s.free_rows() {
-        augment(c, s, f, &mut ws, st)?;
+        augment(c, s, f, &mut ws, st, None)?;
     }
     Ok(())
 }

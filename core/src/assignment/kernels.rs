@@ -8,7 +8,7 @@
 //! and an add), and the answers are defined by (value, column index) alone: the lowest
 //! index wins a tie. So the results are bit-identical whichever variant runs.
 
-use super::costs::RowCost;
+use super::costs::{padded, RowCost};
 use super::jv::NONE;
 
 /// The smallest and the second smallest of `c_j - w_j` over the columns.
@@ -25,7 +25,7 @@ pub(crate) struct Min2 {
 /// Portable [`min2`].
 pub(crate) fn min2_scalar<R: RowCost>(r: &R, w: &[f64]) -> Min2 {
     let mut m = Min2 { u1: f64::INFINITY, j1: NONE, u2: f64::INFINITY };
-    for (j, &wj) in w.iter().enumerate() {
+    for (j, &wj) in w.iter().enumerate().take(r.len()) {
         let h = r.at(j) - wj;
         if h < m.u1 {
             m.u2 = m.u1;
@@ -66,7 +66,8 @@ pub(crate) fn relax_scalar<const MAX: bool, R: RowCost>(
     pred: &mut [usize],
 ) -> (f64, usize) {
     let (mut m, mut jm) = (f64::INFINITY, NONE);
-    for (j, ((&wj, dj), pj)) in w.iter().zip(d.iter_mut()).zip(pred.iter_mut()).enumerate() {
+    let n = w.len().min(r.len());
+    for (j, ((&wj, dj), pj)) in w.iter().zip(d.iter_mut()).zip(pred.iter_mut()).enumerate().take(n) {
         let h = combine::<MAX>(base, r.at(j), wj);
         if h < *dj {
             *dj = h;
@@ -99,11 +100,11 @@ fn simd_allowed() -> bool {
     }
 }
 
-/// [`Min2`] of `r.at(j) - w[j]` over `j < w.len()` (`r.len() >= w.len()`). A column
-/// with `w_j = -inf` is never chosen (its value is +inf).
+/// [`Min2`] of `r.at(j) - w[j]` over the columns. `w` is [`padded`] to the row's
+/// columns with `-inf`: a column with `w_j = -inf` is never chosen (its value is +inf).
 #[inline]
 pub(crate) fn min2<R: RowCost>(r: &R, w: &[f64]) -> Min2 {
-    assert!(r.len() >= w.len());
+    assert!(w.len() == padded(r.len()) || (r.len() == usize::MAX && w.len().is_multiple_of(8)));
     #[cfg(target_arch = "x86_64")]
     if simd_allowed() {
         if let Some(m) = super::simd_x86::min2(r, w) {
@@ -117,7 +118,8 @@ pub(crate) fn min2<R: RowCost>(r: &R, w: &[f64]) -> Min2 {
 /// `MAX = false`: `base + c_j - w_j`) with `pred_j = i` where it decreases, then the
 /// smallest `d_j` and its column (lowest index on ties; NONE if all are +inf). Columns
 /// with `w_j = -inf` are never relaxed; give them `d_j = +inf` to keep them out of the
-/// minimum too. All slices as long as `w`, `r` at least.
+/// minimum too. `w`, `d` and `pred` are [`padded`] to the row's columns (`w = -inf`,
+/// `d = +inf` on the padding).
 #[inline]
 pub(crate) fn relax<const MAX: bool, R: RowCost>(
     r: &R,
@@ -128,7 +130,7 @@ pub(crate) fn relax<const MAX: bool, R: RowCost>(
     pred: &mut [usize],
 ) -> (f64, usize) {
     let n = w.len();
-    assert!(r.len() >= n && d.len() == n && pred.len() == n);
+    assert!((n == padded(r.len()) || (r.len() == usize::MAX && n.is_multiple_of(8))) && d.len() == n && pred.len() == n);
     #[cfg(target_arch = "x86_64")]
     if simd_allowed() {
         if let Some(m) = super::simd_x86::relax::<MAX, R>(r, base, i, w, d, pred) {
@@ -146,9 +148,11 @@ mod tests {
 
     #[test]
     fn min2_and_relax_match_the_portable_loops_with_ties_and_excluded_columns() {
-        for n in [0usize, 1, 2, 3, 4, 5, 7, 8, 9, 15, 16, 17, 64, 100] {
+        for n in [1usize, 2, 3, 4, 5, 7, 8, 9, 15, 16, 17, 64, 100] {
+            let np = padded(n);
             let c: Vec<f64> = (0..n).map(|j| ((j * 7919) % 13) as f64).collect();
-            let w: Vec<f64> = (0..n).map(|j| if j % 5 == 3 { f64::NEG_INFINITY } else { (j % 3) as f64 }).collect();
+            let w: Vec<f64> =
+                (0..np).map(|j| if j % 5 == 3 || j >= n { f64::NEG_INFINITY } else { (j % 3) as f64 }).collect();
             let pts: Vec<V2> = vec![V2::new(0.3, -1.7)];
             let veh: Vec<V2> = (0..n).map(|j| V2::new((j % 7) as f64, (j % 4) as f64 * 0.5)).collect();
             let e = EuclidCosts::new(&pts, &veh);
@@ -156,14 +160,15 @@ mod tests {
             assert_eq!(min2(&e.row(0), &w), min2_scalar(&e.row(0), &w), "n = {n}");
             let mut vals: Vec<(f64, usize)> = (0..n).map(|j| (c[j] - w[j], j)).collect();
             vals.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            let m = min2(&SliceRow(&c), &w);
+            assert_eq!((m.u1, m.j1), (vals[0].0, vals[0].1), "n = {n}");
             if n >= 2 {
-                let m = min2(&SliceRow(&c), &w);
-                assert_eq!((m.u1, m.j1, m.u2), (vals[0].0, vals[0].1, vals[1].0), "n = {n}");
+                assert_eq!(m.u2, vals[1].0, "n = {n}");
             }
-            let d0: Vec<f64> = (0..n).map(|j| if j % 4 == 0 { 1.5 } else { f64::INFINITY }).collect();
+            let d0: Vec<f64> = (0..np).map(|j| if j % 4 == 0 && j < n { 1.5 } else { f64::INFINITY }).collect();
             for base in [-2.0, 0.25, 3.0] {
-                let (mut d1, mut p1) = (d0.clone(), vec![NONE; n]);
-                let (mut d2, mut p2) = (d0.clone(), vec![NONE; n]);
+                let (mut d1, mut p1) = (d0.clone(), vec![NONE; np]);
+                let (mut d2, mut p2) = (d0.clone(), vec![NONE; np]);
                 let a = relax::<false, _>(&e.row(0), base, 42, &w, &mut d1, &mut p1);
                 let b = relax_scalar::<false, _>(&e.row(0), base, 42, &w, &mut d2, &mut p2);
                 assert_eq!((a, &d1, &p1), (b, &d2, &p2), "n = {n}");
@@ -176,6 +181,7 @@ mod tests {
                 let a = relax::<true, _>(&SliceRow(&c), base, 9, &w, &mut d1, &mut p1);
                 let b = relax_scalar::<true, _>(&SliceRow(&c), base, 9, &w, &mut d2, &mut p2);
                 assert_eq!((a, &d1, &p1), (b, &d2, &p2), "n = {n}");
+                assert!(d1[n..].iter().all(|x| x.is_infinite()));
             }
         }
     }

@@ -29,7 +29,7 @@ impl Schedule {
     /// The schedule for costs up to `scale` metres on an n x n problem.
     pub fn for_scale(scale: f64, n: usize) -> Self {
         let scale = if scale > 0.0 { scale } else { 1.0 };
-        Schedule { eps0: scale / 16.0, eps_end: scale * 1e-5, theta: 5.0, max_bids: 400 * n as u64 + 1000 }
+        Schedule { eps0: scale / 16.0, eps_end: scale * 1e-4, theta: 5.0, max_bids: 400 * n as u64 + 1000 }
     }
 }
 

@@ -1,15 +1,16 @@
 //! AVX-512 and AVX2 versions of the scans of [`super::kernels`], chosen at run time.
 //!
-//! Eight lanes each hold a running minimum (and second minimum) with its column over
-//! the columns `j` with `j % 8 == lane` (the tail columns go to the lanes one by one);
-//! the lanes are merged by (value, column index). Per column the arithmetic is that of
-//! the portable loops, so the answers are the same bits.
+//! The column arrays are padded to chunks of 8 (dead columns, `w = -inf`), so there is
+//! no scalar tail. Eight lanes each hold a running minimum (and second minimum) with its
+//! column over the columns `j` with `j % 8 == lane`; the lanes are merged by (value,
+//! column index). Per column the arithmetic is that of the portable loops, so the
+//! answers are the same bits.
 
 use std::arch::x86_64::*;
 
 use super::costs::RowCost;
 use super::jv::NONE;
-use super::kernels::{combine, Min2};
+use super::kernels::Min2;
 
 /// Per-lane state of a running minimum pair.
 struct Lanes {
@@ -19,18 +20,6 @@ struct Lanes {
 }
 
 impl Lanes {
-    /// Column `j` with value `h` into lane `k` (the portable update).
-    #[inline(always)]
-    fn push(&mut self, k: usize, j: usize, h: f64) {
-        if h < self.m1[k] {
-            self.m2[k] = self.m1[k];
-            self.m1[k] = h;
-            self.ix[k] = j;
-        } else if h < self.m2[k] {
-            self.m2[k] = h;
-        }
-    }
-
     fn merge(&self) -> Min2 {
         let mut best = 0;
         for k in 1..8 {
@@ -52,13 +41,13 @@ impl Lanes {
 /// [`super::kernels::min2`] if the CPU has AVX-512F or AVX2.
 #[inline]
 pub(crate) fn min2<R: RowCost>(r: &R, w: &[f64]) -> Option<Min2> {
-    debug_assert!(r.len() >= w.len());
+    debug_assert!(w.len().is_multiple_of(8));
     if is_x86_feature_detected!("avx512f") {
-        // SAFETY: AVX-512F is present; r covers w's columns (checked by the caller).
+        // SAFETY: AVX-512F is present; w is padded to r's columns (checked by the caller).
         return Some(unsafe { min2_512(r, w) });
     }
     if is_x86_feature_detected!("avx2") {
-        // SAFETY: AVX2 is present; r covers w's columns (checked by the caller).
+        // SAFETY: AVX2 is present; w is padded to r's columns (checked by the caller).
         return Some(unsafe { min2_256(r, w) });
     }
     None
@@ -74,13 +63,13 @@ pub(crate) fn relax<const MAX: bool, R: RowCost>(
     d: &mut [f64],
     pred: &mut [usize],
 ) -> Option<(f64, usize)> {
-    debug_assert!(r.len() >= w.len() && d.len() == w.len() && pred.len() == w.len());
+    debug_assert!(w.len().is_multiple_of(8) && d.len() == w.len() && pred.len() == w.len());
     if is_x86_feature_detected!("avx512f") {
-        // SAFETY: AVX-512F is present; every slice covers w's columns (caller).
+        // SAFETY: AVX-512F is present; the slices are padded to r's columns (caller).
         return Some(unsafe { relax_512::<MAX, R>(r, base, i, w, d, pred) });
     }
     if is_x86_feature_detected!("avx2") {
-        // SAFETY: AVX2 is present; every slice covers w's columns (caller).
+        // SAFETY: AVX2 is present; the slices are padded to r's columns (caller).
         return Some(unsafe { relax_256::<MAX, R>(r, base, i, w, d, pred) });
     }
     None
@@ -90,8 +79,7 @@ pub(crate) fn relax<const MAX: bool, R: RowCost>(
 /// lower bounds show that no column in them is below the running second minimum.
 #[target_feature(enable = "avx512f")]
 unsafe fn min2_512<R: RowCost>(r: &R, w: &[f64]) -> Min2 {
-    let n = w.len();
-    let full = n / 8 * 8;
+    let full = w.len();
     let mut m = Min2 { u1: f64::INFINITY, j1: NONE, u2: f64::INFINITY };
     let mut t = _mm512_set1_pd(f64::INFINITY);
     let mut h8 = [0.0; 8];
@@ -121,23 +109,12 @@ unsafe fn min2_512<R: RowCost>(r: &R, w: &[f64]) -> Min2 {
         }
         j0 += 8;
     }
-    for (j, &wj) in w.iter().enumerate().skip(full) {
-        let h = r.at(j) - wj;
-        if h < m.u1 {
-            m.u2 = m.u1;
-            m.u1 = h;
-            m.j1 = j;
-        } else if h < m.u2 {
-            m.u2 = h;
-        }
-    }
     m
 }
 
 #[target_feature(enable = "avx2")]
 unsafe fn min2_256<R: RowCost>(r: &R, w: &[f64]) -> Min2 {
-    let n = w.len();
-    let full = n / 8 * 8;
+    let full = w.len();
     let inf = _mm256_set1_pd(f64::INFINITY);
     let none = _mm256_set1_epi64x(NONE as i64);
     let (mut m1a, mut m2a, mut ixa) = (inf, inf, none);
@@ -166,9 +143,6 @@ unsafe fn min2_256<R: RowCost>(r: &R, w: &[f64]) -> Min2 {
     _mm256_storeu_pd(l.m2.as_mut_ptr().add(4), m2b);
     _mm256_storeu_si256(l.ix.as_mut_ptr().cast(), ixa);
     _mm256_storeu_si256(l.ix.as_mut_ptr().add(4).cast(), ixb);
-    for (j, &wj) in w.iter().enumerate().skip(full) {
-        l.push(j - full, j, r.at(j) - wj);
-    }
     l.merge()
 }
 
@@ -208,8 +182,7 @@ unsafe fn relax_512<const MAX: bool, R: RowCost>(
     d: &mut [f64],
     pred: &mut [usize],
 ) -> (f64, usize) {
-    let n = w.len();
-    let full = n / 8 * 8;
+    let full = w.len();
     let basev = _mm512_set1_pd(base);
     let iv = _mm512_set1_epi64(i as i64);
     let mut m = _mm512_set1_pd(f64::INFINITY);
@@ -236,11 +209,13 @@ unsafe fn relax_512<const MAX: bool, R: RowCost>(
         jv = _mm512_add_epi64(jv, eight);
         j0 += 8;
     }
-    let mut l = Lanes { m1: [0.0; 8], m2: [f64::INFINITY; 8], ix: [0; 8] };
-    _mm512_storeu_pd(l.m1.as_mut_ptr(), m);
-    _mm512_storeu_si512(l.ix.as_mut_ptr().cast(), ix);
-    relax_tail::<MAX, R>(r, base, i, w, d, pred, full, &mut l);
-    relax_merge(&l)
+    // the smallest value, and the lowest column among the lanes holding it
+    let best = _mm512_reduce_min_pd(m);
+    if best == f64::INFINITY {
+        return (best, NONE);
+    }
+    let at = _mm512_cmpeq_pd_mask(m, _mm512_set1_pd(best));
+    (best, _mm512_mask_reduce_min_epu64(at, ix) as usize)
 }
 
 #[target_feature(enable = "avx2")]
@@ -252,8 +227,7 @@ unsafe fn relax_256<const MAX: bool, R: RowCost>(
     d: &mut [f64],
     pred: &mut [usize],
 ) -> (f64, usize) {
-    let n = w.len();
-    let full = n / 8 * 8;
+    let full = w.len();
     let basev = _mm256_set1_pd(base);
     let iv = _mm256_set1_epi64x(i as i64);
     let inf = _mm256_set1_pd(f64::INFINITY);
@@ -284,33 +258,5 @@ unsafe fn relax_256<const MAX: bool, R: RowCost>(
     _mm256_storeu_pd(l.m1.as_mut_ptr().add(4), mb);
     _mm256_storeu_si256(l.ix.as_mut_ptr().cast(), ixa);
     _mm256_storeu_si256(l.ix.as_mut_ptr().add(4).cast(), ixb);
-    relax_tail::<MAX, R>(r, base, i, w, d, pred, full, &mut l);
     relax_merge(&l)
-}
-
-/// The columns from `full` on, one per lane, exactly as the portable loop treats them.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn relax_tail<const MAX: bool, R: RowCost>(
-    r: &R,
-    base: f64,
-    i: usize,
-    w: &[f64],
-    d: &mut [f64],
-    pred: &mut [usize],
-    full: usize,
-    l: &mut Lanes,
-) {
-    for j in full..w.len() {
-        let k = j - full;
-        let h = combine::<MAX>(base, r.at(j), w[j]);
-        if h < d[j] {
-            d[j] = h;
-            pred[j] = i;
-        }
-        if d[j] < l.m1[k] {
-            l.m1[k] = d[j];
-            l.ix[k] = j;
-        }
-    }
 }

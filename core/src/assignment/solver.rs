@@ -120,7 +120,7 @@ pub(crate) fn duals_of<C: Costs>(c: &C, s: &State) -> Duals {
     } else {
         0.0
     };
-    let v: Vec<f64> = s.v.iter().map(|&v| if v == f64::NEG_INFINITY { v } else { v - shift }).collect();
+    let v: Vec<f64> = s.v[..n].iter().map(|&v| if v == f64::NEG_INFINITY { v } else { v - shift }).collect();
     let u = (0..s.real_rows).map(|i| if s.x[i] == NONE { 0.0 } else { c.cost(i, s.x[i]) - v[s.x[i]] }).collect();
     Duals { u, v }
 }
@@ -195,8 +195,9 @@ impl Solver {
         let spare = std::mem::replace(&mut s.x[d], NONE);
         s.y[spare] = NONE;
         s.row_alive[d] = false;
-        let mut ws = Work::new(s.size());
-        let rows = jv::augment(&self.costs, s, i, &mut ws, &mut self.stats)?;
+        let mut ws = Work::new(s.v.len());
+        let mut rows = Vec::new();
+        jv::augment(&self.costs, s, i, &mut ws, &mut self.stats, Some(&mut rows))?;
         let moved = rows.into_iter().filter(|&r| r < s.real_rows).map(|r| (r, s.x[r])).collect();
         Ok(Repair { orphan: Some(i), moved })
     }
