@@ -17,11 +17,11 @@
 //!    threshold admits a perfect matching, so it is the bottleneck. Step 3 again (from
 //!    step 1's state) with that threshold gives the least total.
 
-use super::costs::{ConstRow, Costs, Masked, MatrixCosts};
+use super::costs::{with_costs, ConstRow, Costs, Masked, MatrixCosts, PointCosts};
 use super::jv::{self, State, Stats, NONE};
 use super::kernels;
 use super::solver::{self, assignment_of, check_coordinates};
-use super::{check, costs::EuclidCosts, finish, AssignError, Assignment};
+use super::{check, finish, AssignError, Assignment};
 use crate::geometry::V2;
 
 /// Bottleneck: minimise the largest assigned cost, then the total among those, on a
@@ -44,16 +44,17 @@ pub fn bottleneck_points(points: &[V2], vehicles: &[V2]) -> Result<Assignment, A
     if points.is_empty() {
         return Ok(Assignment { vehicle_of_point: vec![], total: 0.0, max: 0.0 });
     }
-    let c = EuclidCosts::new(points, vehicles);
-    // the largest distance: bounded by the box diagonal, unless that overflows
-    let highest = if scale.is_finite() {
-        scale
-    } else {
-        let c = &c;
-        (0..c.rows()).flat_map(|i| (0..c.cols()).map(move |j| c.cost(i, j))).fold(0.0, f64::max)
-    };
-    let s = solve(&c, scale, 0.0, highest)?;
-    assignment_of(&c, &s).ok_or(AssignError::NotAMatching { detail: "a point without a vehicle".into() })
+    let costs = PointCosts::new(points, vehicles);
+    with_costs!(&costs, |c| {
+        // the largest distance: bounded by the box diagonal, unless that overflows
+        let highest = if scale.is_finite() {
+            scale
+        } else {
+            (0..c.rows()).flat_map(|i| (0..c.cols()).map(move |j| c.cost(i, j))).fold(0.0, f64::max)
+        };
+        let s = solve(c, scale, 0.0, highest)?;
+        assignment_of(c, &s).ok_or(AssignError::NotAMatching { detail: "a point without a vehicle".into() })
+    })
 }
 
 /// Steps 1 to 4 on `c` (cost range `scale`, every cost in `[lowest, highest]`).

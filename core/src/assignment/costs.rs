@@ -331,3 +331,81 @@ impl<C: Costs> Costs for Masked<'_, C> {
         MaskedRow { inner: self.inner.row(i), limit: self.limit, big: self.big }
     }
 }
+
+/// A stored copy of [`EuclidCosts`] for problems small enough (at most
+/// [`DenseCosts::MAX_BYTES`]): a load is cheaper than a sqrt. Rows are [`padded`] (the
+/// padding holds 0: dead columns).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct DenseCosts {
+    data: Vec<f64>,
+    rows: usize,
+    cols: usize,
+}
+
+impl DenseCosts {
+    /// 32 MiB: n = 2,048 square.
+    pub const MAX_BYTES: usize = 32 << 20;
+
+    /// The costs of `e`, if they fit in [`DenseCosts::MAX_BYTES`].
+    pub fn of(e: &EuclidCosts) -> Option<Self> {
+        let (rows, cols) = (e.rows(), e.cols());
+        let stride = padded(cols);
+        if rows.checked_mul(stride)?.checked_mul(8)? > Self::MAX_BYTES {
+            return None;
+        }
+        let mut data = vec![0.0; rows * stride];
+        for (i, out) in data.chunks_exact_mut(stride.max(1)).enumerate().take(rows) {
+            super::kernels::costs_into(&e.row(i), out);
+        }
+        Some(DenseCosts { data, rows, cols })
+    }
+}
+
+impl Costs for DenseCosts {
+    type Row<'a>
+        = SliceRow<'a>
+    where
+        Self: 'a;
+    fn rows(&self) -> usize {
+        self.rows
+    }
+    fn cols(&self) -> usize {
+        self.cols
+    }
+    /// The padded row: its `len()` is `padded(cols)`.
+    #[inline]
+    fn row(&self, i: usize) -> SliceRow<'_> {
+        let stride = padded(self.cols);
+        SliceRow(&self.data[i * stride..(i + 1) * stride])
+    }
+}
+
+/// The costs of a point/vehicle problem: computed on the fly, or stored when small.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum PointCosts {
+    Euclid(EuclidCosts),
+    Dense(DenseCosts),
+}
+
+impl PointCosts {
+    /// Stored if at most [`DenseCosts::MAX_BYTES`], else on the fly.
+    pub fn new(points: &[V2], vehicles: &[V2]) -> Self {
+        let e = EuclidCosts::new(points, vehicles);
+        match DenseCosts::of(&e) {
+            Some(d) => PointCosts::Dense(d),
+            None => PointCosts::Euclid(e),
+        }
+    }
+}
+
+/// `$body` with `$c` bound to the concrete costs of a [`PointCosts`] (one
+/// monomorphised copy each).
+macro_rules! with_costs {
+    ($pc:expr, |$c:ident| $body:expr) => {
+        match $pc {
+            $crate::assignment::costs::PointCosts::Euclid($c) => $body,
+            $crate::assignment::costs::PointCosts::Dense($c) => $body,
+        }
+    };
+}
+pub(crate) use with_costs;

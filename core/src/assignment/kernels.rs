@@ -130,7 +130,9 @@ pub(crate) fn relax<const MAX: bool, R: RowCost>(
     pred: &mut [usize],
 ) -> (f64, usize) {
     let n = w.len();
-    assert!((n == padded(r.len()) || (r.len() == usize::MAX && n.is_multiple_of(8))) && d.len() == n && pred.len() == n);
+    assert!(
+        (n == padded(r.len()) || (r.len() == usize::MAX && n.is_multiple_of(8))) && d.len() == n && pred.len() == n
+    );
     #[cfg(target_arch = "x86_64")]
     if simd_allowed() {
         if let Some(m) = super::simd_x86::relax::<MAX, R>(r, base, i, w, d, pred) {
@@ -138,6 +140,18 @@ pub(crate) fn relax<const MAX: bool, R: RowCost>(
         }
     }
     relax_scalar::<MAX, R>(r, base, i, w, d, pred)
+}
+
+/// `out[j] = r.at(j)` for the row's columns, 0 on the padding of `out` (to [`padded`]).
+pub(crate) fn costs_into<R: RowCost>(r: &R, out: &mut [f64]) {
+    assert!(out.len() == padded(r.len()));
+    #[cfg(target_arch = "x86_64")]
+    if simd_allowed() && super::simd_x86::costs_into(r, out) {
+        return;
+    }
+    for (j, o) in out.iter_mut().enumerate() {
+        *o = if j < r.len() { r.at(j) } else { 0.0 };
+    }
 }
 
 #[cfg(test)]

@@ -260,3 +260,28 @@ unsafe fn relax_256<const MAX: bool, R: RowCost>(
     _mm256_storeu_si256(l.ix.as_mut_ptr().add(4).cast(), ixb);
     relax_merge(&l)
 }
+
+/// [`super::kernels::costs_into`] if the CPU has AVX-512F (true: done).
+pub(crate) fn costs_into<R: RowCost>(r: &R, out: &mut [f64]) -> bool {
+    debug_assert!(out.len().is_multiple_of(8));
+    if !is_x86_feature_detected!("avx512f") {
+        return false;
+    }
+    // SAFETY: AVX-512F is present; out is padded to r's columns (checked by the caller).
+    unsafe { costs_into_512(r, out) };
+    let n = r.len();
+    // the padding lanes got costs too: 0 there
+    for o in &mut out[n..] {
+        *o = 0.0;
+    }
+    true
+}
+
+#[target_feature(enable = "avx512f")]
+unsafe fn costs_into_512<R: RowCost>(r: &R, out: &mut [f64]) {
+    let mut j0 = 0;
+    while j0 < out.len() {
+        _mm512_storeu_pd(out.as_mut_ptr().add(j0), r.at8(j0));
+        j0 += 8;
+    }
+}

@@ -2,7 +2,7 @@
 //! guard points to vehicles with the cost computed on the fly, its dual certificate, and
 //! the repair after a vehicle is lost.
 
-use super::costs::{dist, Costs, EuclidCosts};
+use super::costs::{dist, with_costs, Costs, PointCosts};
 use super::jv::{self, State, Stats, Work, NONE};
 use super::scaling::{self, Schedule};
 use super::{AssignError, Assignment};
@@ -32,13 +32,15 @@ pub struct Repair {
 
 /// The optimal assignment of guard points (rows) to vehicles (columns) on the Euclidean
 /// distance, metres, kept with its duals so that it can be repaired when a vehicle is
-/// lost. Memory is O(points + vehicles): no cost matrix is stored.
+/// lost. The costs are computed on the fly from the coordinates (memory O(points +
+/// vehicles)); only a problem whose matrix fits in 32 MiB (about n = 2,000) keeps its
+/// distances, a load being cheaper than a sqrt. Either way the same bits.
 ///
 /// Deterministic: the same input gives the same matching and the same bits on every run
 /// (ties go to the lowest index).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solver {
-    costs: EuclidCosts,
+    costs: PointCosts,
     state: State,
     stats: Stats,
 }
@@ -130,8 +132,8 @@ impl Solver {
     /// many vehicles as points; the extra vehicles are spares.
     pub fn new(points: &[V2], vehicles: &[V2]) -> Result<Self, AssignError> {
         let scale = check_coordinates(points, vehicles)?;
-        let costs = EuclidCosts::new(points, vehicles);
-        let (state, stats) = solve(&costs, scale)?;
+        let costs = PointCosts::new(points, vehicles);
+        let (state, stats) = with_costs!(&costs, |c| solve(c, scale))?;
         Ok(Solver { costs, state, stats })
     }
 
@@ -153,12 +155,12 @@ impl Solver {
     /// The current assignment (vehicle indices as given to [`Solver::new`]); None while a
     /// point has no vehicle (see [`Solver::remove_vehicle`]).
     pub fn assignment(&self) -> Option<Assignment> {
-        assignment_of(&self.costs, &self.state)
+        with_costs!(&self.costs, |c| assignment_of(c, &self.state))
     }
 
     /// The dual certificate of the current assignment (see [`Duals`]).
     pub fn duals(&self) -> Duals {
-        duals_of(&self.costs, &self.state)
+        with_costs!(&self.costs, |c| duals_of(c, &self.state))
     }
 
     /// Counters of the solve and the repairs so far.
@@ -197,7 +199,7 @@ impl Solver {
         s.row_alive[d] = false;
         let mut ws = Work::new(s.v.len());
         let mut rows = Vec::new();
-        jv::augment(&self.costs, s, i, &mut ws, &mut self.stats, Some(&mut rows))?;
+        with_costs!(&self.costs, |c| jv::augment(c, s, i, &mut ws, &mut self.stats, Some(&mut rows)))?;
         let moved = rows.into_iter().filter(|&r| r < s.real_rows).map(|r| (r, s.x[r])).collect();
         Ok(Repair { orphan: Some(i), moved })
     }
@@ -215,16 +217,18 @@ pub fn assign_points_with_schedule(
     theta: f64,
 ) -> Result<(Assignment, Stats), AssignError> {
     let scale = check_coordinates(points, vehicles)?;
-    let c = EuclidCosts::new(points, vehicles);
-    let mut s = State::new(c.rows(), c.cols());
-    let mut st = Stats::default();
-    if eps0 > 0.0 && scale.is_finite() {
-        let n = s.size();
-        let sch = Schedule { eps0: scale * eps0, eps_end: scale * eps_end, theta, max_bids: 400 * n as u64 + 1000 };
-        scaling::auction(&c, &mut s, &sch, &mut st);
-        s.keep_only_tight(&c);
-    }
-    jv::augment_all(&c, &mut s, &mut st)?;
-    let a = assignment_of(&c, &s).ok_or(AssignError::NotAMatching { detail: "a point without a vehicle".into() })?;
-    Ok((a, st))
+    let costs = PointCosts::new(points, vehicles);
+    with_costs!(&costs, |c| {
+        let mut s = State::new(c.rows(), c.cols());
+        let mut st = Stats::default();
+        if eps0 > 0.0 && scale.is_finite() {
+            let n = s.size();
+            let sch = Schedule { eps0: scale * eps0, eps_end: scale * eps_end, theta, max_bids: 400 * n as u64 + 1000 };
+            scaling::auction(c, &mut s, &sch, &mut st);
+            s.keep_only_tight(c);
+        }
+        jv::augment_all(c, &mut s, &mut st)?;
+        let a = assignment_of(c, &s).ok_or(AssignError::NotAMatching { detail: "a point without a vehicle".into() })?;
+        Ok((a, st))
+    })
 }

@@ -118,3 +118,20 @@ fn rejects_bad_coordinates() {
         Err(AssignError::NonFiniteCost { row: 0, col: 0 })
     ));
 }
+
+#[test]
+fn stored_and_on_the_fly_costs_give_the_same_solve() {
+    use crate::assignment::costs::{DenseCosts, EuclidCosts};
+    let mut rng = Rng::new(27, Stream::Target, 0);
+    let (p, v) = random_coords(&mut rng, 150, 163);
+    let scale = super::super::solver::check_coordinates(&p, &v).unwrap();
+    let e = EuclidCosts::new(&p, &v);
+    let d = DenseCosts::of(&e).unwrap();
+    let (a, _) = super::super::solver::solve(&e, scale).unwrap();
+    let (b, _) = super::super::solver::solve(&d, scale).unwrap();
+    assert_eq!(a, b);
+    // and the stored form is kept only up to 32 MiB
+    let many = vec![V2::new(0.0, 0.0); 2100];
+    assert!(DenseCosts::of(&EuclidCosts::new(&many, &many)).is_none());
+    assert!(DenseCosts::of(&EuclidCosts::new(&many[..2000], &many[..2000])).is_some());
+}
