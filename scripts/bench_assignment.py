@@ -15,8 +15,8 @@ taken. For each n the tools alternate for --rounds rounds (ours, scipy, ours, ..
 --big: --big-rounds rounds) so that both see the same machine load; the table reports,
 per tool, the lowest of its round medians (this VM shares its 2 cores with other work).
 
-Columns: wall-clock ms (the headline ratio), CPU ms of the same solves (steadier on a
-loaded machine), whether the totals agree (relative 1e-9) and the assignments are
+Columns: wall-clock ms (the median; the headline ratio), CPU ms (the mean over the same
+solves: steadier on a loaded machine), whether the totals agree (relative 1e-9) and the assignments are
 identical, peak RSS of each process, and cordon's bottleneck assignment (minimise the
 largest distance, then the total) against its own minimum-total solve.
 
@@ -44,11 +44,11 @@ def scipy_worker(directory, n, budget):
     cost = np.fromfile(directory / f"cost_{n}.f64", dtype="<f8").reshape(n, n)
     samples = []
     cols = None
-    start = time.perf_counter()
+    start, cpu0 = time.perf_counter(), time.process_time()
     while True:
-        t, c = time.perf_counter(), time.process_time()
+        t = time.perf_counter()
         rows, cc = linear_sum_assignment(cost)
-        samples.append(((time.perf_counter() - t) * 1e3, (time.process_time() - c) * 1e3))
+        samples.append((time.perf_counter() - t) * 1e3)
         if cols is None:
             cols = cc
         assert (cc == cols).all()
@@ -59,12 +59,13 @@ def scipy_worker(directory, n, budget):
     total = 0.0
     for r, c in zip(rows, cols):
         total += float(cost[r, c])
+    cpu = (time.process_time() - cpu0) * 1e3 / len(samples)
     samples.sort()
-    median, cpu = samples[len(samples) // 2]
+    median = samples[len(samples) // 2]
     rss_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     np.savetxt(directory / f"scipy_{n}.txt", cols, fmt="%d")
     print("n\tmode\tmedian_ms\tmin_ms\tcpu_ms\truns\ttotal_m\tmax_m\tpeak_rss_kb")
-    print(f"{n}\tscipy\t{median:.4f}\t{samples[0][0]:.4f}\t{cpu:.4f}\t{len(samples)}\t{total:.6f}\t{cost[rows, cols].max():.6f}\t{rss_kb}")
+    print(f"{n}\tscipy\t{median:.4f}\t{samples[0]:.4f}\t{cpu:.4f}\t{len(samples)}\t{total:.6f}\t{cost[rows, cols].max():.6f}\t{rss_kb}")
 
 
 def ms(x):

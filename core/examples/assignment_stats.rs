@@ -5,7 +5,7 @@
 //! The numbers behind docs/assignment.md.
 //!
 //! `SCHEDULE="eps0,eps_end,theta;..."` (fractions of the cost scale; `0,0,0` = no
-//! auction) solves with those auction schedules instead of the default one (median CPU
+//! auction) solves with those auction schedules instead of the default one (mean CPU
 //! time of repeated solves, about a second of them).
 //!
 //! Usage: `cargo run --release -p cordon-core --example assignment_stats -- [NAME...]`
@@ -17,15 +17,13 @@ mod common;
 use cordon_core::assignment::{assign_points_with_schedule, bottleneck_points, certify, Solver};
 use cordon_core::V2;
 
-/// CPU time of this thread, ms (the machine is shared: wall time says less about
-/// the work).
+/// CPU time of this thread so far, ms (Linux; 0 elsewhere). The kernel updates it at
+/// scheduler ticks: use it over many solves, not one short one.
 fn cpu_ms() -> f64 {
-    let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
-    // SAFETY: clock_gettime writes the timespec it is given
-    if unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) } != 0 {
-        return 0.0;
-    }
-    t.tv_sec as f64 * 1e3 + t.tv_nsec as f64 * 1e-6
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next().and_then(|t| t.parse::<f64>().ok()))
+        .map_or(0.0, |ns| ns * 1e-6)
 }
 
 fn main() {
@@ -54,16 +52,14 @@ fn main() {
         }
         if let Some(list) = &schedules {
             for &(eps0, eps_end, theta) in list {
-                // the median of `reps` solves: reps such that they take about a second
-                let mut times = Vec::new();
+                // the mean CPU time of about a second of solves (at least 3)
+                let (t, mut runs) = (cpu_ms(), 0);
                 let mut out = None;
-                while times.len() < 3 || (times.iter().sum::<f64>() < 1000.0 && times.len() < 1001) {
-                    let t = cpu_ms();
+                while runs < 3 || (cpu_ms() - t < 1000.0 && runs < 1001) {
                     out = Some(assign_points_with_schedule(p, v, eps0, eps_end, theta).expect("solvable"));
-                    times.push(cpu_ms() - t);
+                    runs += 1;
                 }
-                times.sort_by(f64::total_cmp);
-                let ms = times[times.len() / 2];
+                let ms = (cpu_ms() - t) / runs as f64;
                 let (a, st) = out.expect("one solve");
                 println!("{name}\tschedule {eps0},{eps_end},{theta}\tcpu {ms:.3} ms\ttotal {:.6}\t{st:?}", a.total);
             }

@@ -39,15 +39,13 @@ fn read_matrix(path: &Path, n: usize) -> Vec<Vec<f64>> {
     flat.chunks_exact(n).map(|r| r.to_vec()).collect()
 }
 
-/// CPU time of this thread, ms (the machine is shared: wall time says less about
-/// the work).
+/// CPU time of this thread so far, ms (Linux; 0 elsewhere). The kernel updates it at
+/// scheduler ticks: use it over many solves, not one short one.
 fn cpu_ms() -> f64 {
-    let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
-    // SAFETY: clock_gettime writes the timespec it is given
-    if unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) } != 0 {
-        return 0.0;
-    }
-    t.tv_sec as f64 * 1e3 + t.tv_nsec as f64 * 1e-6
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next().and_then(|t| t.parse::<f64>().ok()))
+        .map_or(0.0, |ns| ns * 1e-6)
 }
 
 /// Peak resident set of this process, kB (0 if unknown).
@@ -80,13 +78,14 @@ fn main() {
         }
         .expect("a solvable instance")
     };
-    let mut samples: Vec<(f64, f64)> = Vec::new();
+    let mut samples: Vec<f64> = Vec::new();
     let start = Instant::now();
+    let cpu0 = cpu_ms();
     let mut first: Option<Assignment> = None;
     loop {
-        let (t, c) = (Instant::now(), cpu_ms());
+        let t = Instant::now();
         let a = solve();
-        samples.push((t.elapsed().as_secs_f64() * 1e3, cpu_ms() - c));
+        samples.push(t.elapsed().as_secs_f64() * 1e3);
         match &first {
             Some(f) => assert_eq!(f.vehicle_of_point, a.vehicle_of_point, "a different answer on the same input"),
             None => first = Some(a),
@@ -97,13 +96,14 @@ fn main() {
             break;
         }
     }
+    let cpu = (cpu_ms() - cpu0) / samples.len() as f64;
     let a = first.expect("one solve");
-    samples.sort_by(|x, y| x.0.total_cmp(&y.0));
-    let (median, cpu) = samples[samples.len() / 2];
+    samples.sort_by(f64::total_cmp);
+    let median = samples[samples.len() / 2];
     println!("n\tmode\tmedian_ms\tmin_ms\tcpu_ms\truns\ttotal_m\tmax_m\tpeak_rss_kb");
     println!(
         "{n}\t{mode}\t{median:.4}\t{:.4}\t{cpu:.4}\t{}\t{:.6}\t{:.6}\t{}",
-        samples[0].0,
+        samples[0],
         samples.len(),
         a.total,
         a.max,
