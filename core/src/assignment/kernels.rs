@@ -81,23 +81,39 @@ pub(crate) fn relax_scalar<const MAX: bool, R: RowCost>(
     (m, jm)
 }
 
+/// The widest instruction set the kernels may use (tests lower it on their thread to
+/// check that every variant gives the same bits).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub(crate) enum Level {
+    #[cfg_attr(not(test), allow(dead_code))]
+    Portable,
+    Avx2,
+    Avx512,
+}
+
 #[cfg(test)]
 thread_local! {
-    /// Tests set this to run the portable loops on their thread.
-    pub(crate) static PORTABLE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    pub(crate) static LEVEL: std::cell::Cell<Level> = const { std::cell::Cell::new(Level::Avx512) };
+}
+
+/// Whether the kernels may use `level` (always, outside tests).
+#[inline(always)]
+pub(crate) fn allowed(level: Level) -> bool {
+    #[cfg(test)]
+    {
+        LEVEL.with(|l| l.get()) >= level
+    }
+    #[cfg(not(test))]
+    {
+        let _ = level;
+        true
+    }
 }
 
 /// Whether the vector variants may run.
 #[inline(always)]
 fn simd_allowed() -> bool {
-    #[cfg(test)]
-    {
-        !PORTABLE.with(|p| p.get())
-    }
-    #[cfg(not(test))]
-    {
-        true
-    }
+    allowed(Level::Avx2)
 }
 
 /// [`Min2`] of `r.at(j) - w[j]` over the columns. `w` is [`padded`] to the row's
@@ -162,6 +178,14 @@ mod tests {
 
     #[test]
     fn min2_and_relax_match_the_portable_loops_with_ties_and_excluded_columns() {
+        for level in [Level::Avx512, Level::Avx2] {
+            LEVEL.with(|l| l.set(level));
+            match_portable();
+        }
+        LEVEL.with(|l| l.set(Level::Avx512));
+    }
+
+    fn match_portable() {
         for n in [1usize, 2, 3, 4, 5, 7, 8, 9, 15, 16, 17, 64, 100] {
             let np = padded(n);
             let c: Vec<f64> = (0..n).map(|j| ((j * 7919) % 13) as f64).collect();

@@ -10,7 +10,13 @@ use std::arch::x86_64::*;
 
 use super::costs::RowCost;
 use super::jv::NONE;
-use super::kernels::Min2;
+use super::kernels::{allowed, Level, Min2};
+
+/// AVX-512F present (and allowed).
+#[inline(always)]
+fn avx512() -> bool {
+    allowed(Level::Avx512) && is_x86_feature_detected!("avx512f")
+}
 
 /// Per-lane state of a running minimum pair.
 struct Lanes {
@@ -42,7 +48,7 @@ impl Lanes {
 #[inline]
 pub(crate) fn min2<R: RowCost>(r: &R, w: &[f64]) -> Option<Min2> {
     debug_assert!(w.len().is_multiple_of(8));
-    if is_x86_feature_detected!("avx512f") {
+    if avx512() {
         // SAFETY: AVX-512F is present; w is padded to r's columns (checked by the caller).
         return Some(unsafe { min2_512(r, w) });
     }
@@ -64,7 +70,7 @@ pub(crate) fn relax<const MAX: bool, R: RowCost>(
     pred: &mut [usize],
 ) -> Option<(f64, usize)> {
     debug_assert!(w.len().is_multiple_of(8) && d.len() == w.len() && pred.len() == w.len());
-    if is_x86_feature_detected!("avx512f") {
+    if avx512() {
         // SAFETY: AVX-512F is present; the slices are padded to r's columns (caller).
         return Some(unsafe { relax_512::<MAX, R>(r, base, i, w, d, pred) });
     }
@@ -264,7 +270,7 @@ unsafe fn relax_256<const MAX: bool, R: RowCost>(
 /// [`super::kernels::costs_into`] if the CPU has AVX-512F (true: done).
 pub(crate) fn costs_into<R: RowCost>(r: &R, out: &mut [f64]) -> bool {
     debug_assert!(out.len().is_multiple_of(8));
-    if !is_x86_feature_detected!("avx512f") {
+    if !avx512() {
         return false;
     }
     // SAFETY: AVX-512F is present; out is padded to r's columns (checked by the caller).

@@ -61,19 +61,29 @@ fn certify_detects_a_suboptimal_assignment() {
 }
 
 #[test]
-fn same_input_same_bits_and_the_portable_kernels_agree() {
+fn same_input_same_bits_and_every_kernel_variant_agrees() {
+    use super::super::kernels::{Level, LEVEL};
     let mut rng = Rng::new(25, Stream::Target, 0);
     let (p, v) = random_coords(&mut rng, 203, 229);
     let (sp, sv) = instances::swarm_coords(BENCH_SEED, &instances::SWARMS[0]);
-    for (p, v) in [(&p, &v), (&sp, &sv)] {
+    // more than 32 MiB of costs: computed on the fly
+    let (bp, bv) = random_coords(&mut rng, 2050, 2061);
+    let bits = |d: &Duals| d.u.iter().chain(&d.v).map(|x| x.to_bits()).collect::<Vec<u64>>();
+    for (p, v) in [(&p, &v), (&sp, &sv), (&bp, &bv)] {
         let a = Solver::new(p, v).unwrap();
         assert_eq!(a, Solver::new(p, v).unwrap());
-        super::super::kernels::PORTABLE.with(|f| f.set(true));
-        let b = Solver::new(p, v).unwrap();
-        super::super::kernels::PORTABLE.with(|f| f.set(false));
-        assert_eq!(a, b);
-        let bits = |d: &Duals| d.u.iter().chain(&d.v).map(|x| x.to_bits()).collect::<Vec<u64>>();
-        assert_eq!(bits(&a.duals()), bits(&b.duals()));
+        let c = distance_matrix(&p[..150], &v[..170]);
+        let h = hungarian(&c).unwrap();
+        for level in [Level::Avx2, Level::Portable] {
+            LEVEL.with(|l| l.set(level));
+            let b = Solver::new(p, v);
+            let hb = hungarian(&c);
+            LEVEL.with(|l| l.set(Level::Avx512));
+            let b = b.unwrap();
+            assert_eq!(a, b, "{level:?}");
+            assert_eq!(bits(&a.duals()), bits(&b.duals()));
+            assert_eq!(hb.unwrap(), h, "{level:?}");
+        }
     }
 }
 
