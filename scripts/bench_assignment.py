@@ -144,7 +144,8 @@ def main():
             f"| {n} | {name(n)} | {ms(s['median_ms'])} ({ms(s['cpu_ms'])}) | {ms(o['median_ms'])} ({ms(o['cpu_ms'])}) "
             f"| {o['median_ms'] / s['median_ms']:.3f} ({o['cpu_ms'] / max(s['cpu_ms'], 1e-9):.3f}) | {equal} | {same} "
             f"| {s['peak_rss_kb'] / 1024:.0f} / {o['peak_rss_kb'] / 1024:.1f} "
-            f"| {ms(b['median_ms'])} ({ms(b['cpu_ms'])}) | {b['median_ms'] / o['median_ms']:.2f} |"
+            f"| {ms(b['median_ms'])} ({ms(b['cpu_ms'])}) | {b['median_ms'] / o['median_ms']:.2f} "
+            f"({b['cpu_ms'] / max(o['cpu_ms'], 1e-9):.2f}) |"
         )
         sys.stdout.flush()
         spread = lambda fs: ", ".join(f"{f['median_ms']:.1f}" for f in fs)  # noqa: E731

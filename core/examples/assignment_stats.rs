@@ -8,6 +8,10 @@
 //! auction) solves with those auction schedules instead of the default one (mean CPU
 //! time of repeated solves, about a second of them).
 //!
+//! `REPAIR=1`: instead, add 1% spares (uniform over the vehicles' bounding box), solve,
+//! then lose the vehicles of 10 points one by one: the time of each repair (one
+//! augmenting path; wall clock) against a fresh solve of the reduced problem (CPU).
+//!
 //! Usage: `cargo run --release -p cordon-core --example assignment_stats -- [NAME...]`
 //! with names among bench-38, bench-200, bench-1000, swarm-1k, swarm-10k (default all).
 
@@ -50,6 +54,10 @@ fn main() {
         if !which.is_empty() && !which.contains(name) {
             continue;
         }
+        if std::env::var("REPAIR").is_ok() {
+            repairs(name, p, v);
+            continue;
+        }
         if let Some(list) = &schedules {
             for &(eps0, eps_end, theta) in list {
                 // the mean CPU time of about a second of solves (at least 3)
@@ -82,6 +90,38 @@ fn main() {
         println!(
             "{name}\tbottleneck cpu {ms:.1} ms\tmax {:.3} (min-total max {:.3})\ttotal {:.6}",
             b.max, a.max, b.total
+        );
+    }
+}
+
+/// The `REPAIR=1` report of one instance.
+fn repairs(name: &str, p: &[V2], v: &[V2]) {
+    let mut rng = cordon_core::rng::Rng::new(common::SEED, cordon_core::rng::Stream::Target, 7);
+    let (lo, hi) = v.iter().fold((V2::repeat(f64::INFINITY), V2::repeat(f64::NEG_INFINITY)), |(l, h), q| (l.inf(q), h.sup(q)));
+    let mut v = v.to_vec();
+    let spares = (p.len() / 100).max(1);
+    v.extend((0..spares).map(|_| V2::new(rng.range(lo.x, hi.x), rng.range(lo.y, hi.y))));
+    let t = cpu_ms();
+    let mut s = Solver::new(p, &v).expect("solvable");
+    println!("{name} + {spares} spares\tsolve cpu {:.1} ms", cpu_ms() - t);
+    let mut removed = Vec::new();
+    for k in 0..10 {
+        let point = (k * 7919) % p.len();
+        let lost = s.vehicle_of(point).expect("held");
+        // wall clock: one repair is shorter than the CPU clock's tick
+        let t = std::time::Instant::now();
+        let r = s.remove_vehicle(lost).expect("a spare is left");
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        removed.push(lost);
+        let kept: Vec<V2> = (0..v.len()).filter(|j| !removed.contains(j)).map(|j| v[j]).collect();
+        let t = cpu_ms();
+        let fresh = cordon_core::assignment::assign_points(p, &kept).expect("solvable");
+        let fresh_ms = cpu_ms() - t;
+        let total = s.assignment().expect("complete").total;
+        println!(
+            "{name}\trepair {k}: {ms:.2} ms ({} points moved), fresh solve {fresh_ms:.1} ms, totals {total:.6} / {:.6}",
+            r.moved.len(),
+            fresh.total
         );
     }
 }
