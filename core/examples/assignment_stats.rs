@@ -97,7 +97,8 @@ fn main() {
 /// The `REPAIR=1` report of one instance.
 fn repairs(name: &str, p: &[V2], v: &[V2]) {
     let mut rng = cordon_core::rng::Rng::new(common::SEED, cordon_core::rng::Stream::Target, 7);
-    let (lo, hi) = v.iter().fold((V2::repeat(f64::INFINITY), V2::repeat(f64::NEG_INFINITY)), |(l, h), q| (l.inf(q), h.sup(q)));
+    let (lo, hi) =
+        v.iter().fold((V2::repeat(f64::INFINITY), V2::repeat(f64::NEG_INFINITY)), |(l, h), q| (l.inf(q), h.sup(q)));
     let mut v = v.to_vec();
     let spares = (p.len() / 100).max(1);
     v.extend((0..spares).map(|_| V2::new(rng.range(lo.x, hi.x), rng.range(lo.y, hi.y))));
