@@ -13,8 +13,8 @@
 # alternating rounds per size, BIG_ROUNDS (environment, default 1) for n = 9940;
 # BUDGET_S (default 2) seconds of repeated solves per round and tool (median).
 # SIZES="38 200 1000" (environment) restricts the sizes. Prints a markdown table on
-# stdout, the per-round medians on stderr. Takes about 5 minutes on this 2-core
-# machine, most of it scipy at n = 9940 (200 s of CPU, 830 MB).
+# stdout, the per-round medians on stderr. Takes 10-15 minutes on this shared 2-core
+# machine, most of it scipy at n = 9940 (about 190 s of CPU, 830 MB).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out="${1:-target/bench_assignment}"
