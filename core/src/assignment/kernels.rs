@@ -116,11 +116,21 @@ fn simd_allowed() -> bool {
     allowed(Level::Avx2)
 }
 
+/// Whether `n` column slots are the row's columns [`padded`] (any multiple of 8 for a
+/// constant row, whose `len()` is `usize::MAX`).
+fn fits<R: RowCost>(r: &R, n: usize) -> bool {
+    if r.len() == usize::MAX {
+        n.is_multiple_of(8)
+    } else {
+        n == padded(r.len())
+    }
+}
+
 /// [`Min2`] of `r.at(j) - w[j]` over the columns. `w` is [`padded`] to the row's
 /// columns with `-inf`: a column with `w_j = -inf` is never chosen (its value is +inf).
 #[inline]
 pub(crate) fn min2<R: RowCost>(r: &R, w: &[f64]) -> Min2 {
-    assert!(w.len() == padded(r.len()) || (r.len() == usize::MAX && w.len().is_multiple_of(8)));
+    assert!(fits(r, w.len()));
     #[cfg(target_arch = "x86_64")]
     if simd_allowed() {
         if let Some(m) = super::simd_x86::min2(r, w) {
@@ -146,9 +156,7 @@ pub(crate) fn relax<const MAX: bool, R: RowCost>(
     pred: &mut [usize],
 ) -> (f64, usize) {
     let n = w.len();
-    assert!(
-        (n == padded(r.len()) || (r.len() == usize::MAX && n.is_multiple_of(8))) && d.len() == n && pred.len() == n
-    );
+    assert!(fits(r, n) && d.len() == n && pred.len() == n);
     #[cfg(target_arch = "x86_64")]
     if simd_allowed() {
         if let Some(m) = super::simd_x86::relax::<MAX, R>(r, base, i, w, d, pred) {
@@ -160,7 +168,7 @@ pub(crate) fn relax<const MAX: bool, R: RowCost>(
 
 /// `out[j] = r.at(j)` for the row's columns, 0 on the padding of `out` (to [`padded`]).
 pub(crate) fn costs_into<R: RowCost>(r: &R, out: &mut [f64]) {
-    assert!(out.len() == padded(r.len()));
+    assert!(fits(r, out.len()));
     #[cfg(target_arch = "x86_64")]
     if simd_allowed() && super::simd_x86::costs_into(r, out) {
         return;
