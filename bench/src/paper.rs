@@ -95,7 +95,8 @@ pub fn run(path: &Path, seed: u64, set: &[String]) -> Result<PaperReport, BenchE
             faults: Vec::new(),
             world_args: Vec::new(),
         };
-        launch::launch(&m, &opts).map_err(|e| BenchError::Launch { strategy: strategy.as_str(), detail: e.to_string() })?;
+        launch::launch(&m, &opts)
+            .map_err(|e| BenchError::Launch { strategy: strategy.as_str(), detail: e.to_string() })?;
         let v = summary(&out)?;
         let l = &v["tick_latency_us"];
         let q = |k: &str| l[k].as_f64().unwrap_or(f64::NAN);
