@@ -8,7 +8,7 @@
 
 pub mod node;
 
-use cordon_core::assignment::{self, AssignError, Assignment};
+use cordon_core::assignment::{self, AssignError, Assignment, Solver};
 use cordon_core::frame::{Frame, Globals, Goals};
 use cordon_core::grid;
 use cordon_core::model::Model;
@@ -23,6 +23,9 @@ pub struct Coordinator {
     model: Model,
     goals: Goals,
     assignment: Option<Assignment>,
+    /// The Hungarian's solver state (duals included) on the frame-0 positions: a loss is
+    /// repaired from it with one augmenting path.
+    solver: Option<Solver>,
     /// `holder[p]`: the UGV holding guard point p, None for a fence gap.
     holder: Vec<Option<usize>>,
     /// UGVs seen lost (alive = false in a frame).
@@ -36,6 +39,7 @@ impl Coordinator {
             model: model.clone(),
             goals: Goals { generation: 0, points: Vec::new() },
             assignment: None,
+            solver: None,
             holder: Vec::new(),
             lost: vec![false; model.n_ugv()],
             phase: Phase::Assign,
@@ -46,8 +50,21 @@ impl Coordinator {
     /// columns UGVs; a spare's goal is its own initial position (DESIGN 2.5).
     pub fn assign(&mut self, frame0: &Frame) -> Result<&Goals, AssignError> {
         let ugv: Vec<V2> = frame0.ugvs.iter().map(|v| v.pos).collect();
-        let cost = assignment::distance_matrix(&self.model.partition.guard_points, &ugv);
-        let a = self.solve(&cost)?;
+        let points = &self.model.partition.guard_points;
+        let a = match self.model.scenario.ugv.assignment {
+            // costs from the coordinates: no n x n matrix (core/src/assignment/)
+            AssignmentKind::Hungarian => {
+                let solver = Solver::new(points, &ugv)?;
+                let a = solver.assignment().ok_or(AssignError::NotAMatching { detail: "a point is unheld".into() })?;
+                self.solver = Some(solver);
+                a
+            }
+            AssignmentKind::Bottleneck => assignment::bottleneck_points(points, &ugv)?,
+            AssignmentKind::Greedy => assignment::greedy(&assignment::distance_matrix(points, &ugv))?,
+            // The same rounds the UGV agents run over shared memory (bus/src/auction/),
+            // here all in one process: identical goals in both modes.
+            AssignmentKind::Auction => cordon_core::auction::auction(&assignment::distance_matrix(points, &ugv))?,
+        };
         Ok(self.install(ugv, a))
     }
 
@@ -75,49 +92,54 @@ impl Coordinator {
         &self.goals
     }
 
-    fn solve(&self, cost: &[Vec<f64>]) -> Result<Assignment, AssignError> {
-        match self.model.scenario.ugv.assignment {
-            AssignmentKind::Hungarian => assignment::hungarian(cost),
-            AssignmentKind::Bottleneck => assignment::bottleneck(cost),
-            AssignmentKind::Greedy => assignment::greedy(cost),
-            // The same rounds the UGV agents run over shared memory (bus/src/auction/),
-            // here all in one process: identical goals in both modes.
-            AssignmentKind::Auction => cordon_core::auction::auction(cost),
-        }
-    }
-
-    /// A UGV was lost (its frame entry says not alive): re-run the assignment over the
-    /// UGVs still alive, from where they are now, so a spare takes the orphaned guard
-    /// point. Without enough UGVs the others keep their points and the orphan is a
-    /// fence gap (no go while a gap is open). Bumps the goal generation either way.
-    fn reassign(&mut self, frame: &Frame) {
+    /// UGVs were lost (their frame entries say not alive): with the Hungarian, each loss
+    /// is repaired on the kept duals (one augmenting path: the optimal assignment of
+    /// the frame-0 problem without the lost UGV, so a spare or a chain ending at one
+    /// takes the orphaned point); with the other assignments the Hungarian re-runs over
+    /// the live UGVs from where they are now. Without enough UGVs the others keep their
+    /// points and the orphan is a fence gap (no go while a gap is open). The lost UGVs'
+    /// goals are where they stopped. Bumps the goal generation.
+    fn reassign(&mut self, frame: &Frame, newly_lost: &[usize]) {
         let points = &self.model.partition.guard_points;
-        let alive: Vec<usize> = (0..frame.ugvs.len()).filter(|&i| frame.ugvs[i].alive).collect();
         let mut goals = self.goals.points.clone();
-        for (i, v) in frame.ugvs.iter().enumerate() {
-            if !v.alive {
-                goals[i] = v.pos;
-            }
+        for &i in newly_lost {
+            goals[i] = frame.ugvs[i].pos;
         }
-        if alive.len() >= points.len() {
-            let pos: Vec<V2> = alive.iter().map(|&i| frame.ugvs[i].pos).collect();
-            let cost = assignment::distance_matrix(points, &pos);
-            // Hungarian on the current positions: UGVs already on their point cost 0.
-            if let Ok(a) = assignment::hungarian(&cost) {
-                for &i in &alive {
-                    goals[i] = frame.ugvs[i].pos;
-                }
-                self.holder = a.vehicle_of_point.iter().map(|&k| Some(alive[k])).collect();
-                for (p, h) in self.holder.iter().enumerate() {
-                    if let Some(i) = h {
-                        goals[*i] = points[p];
+        if let Some(solver) = self.solver.as_mut() {
+            for &i in newly_lost {
+                match solver.remove_vehicle(i) {
+                    Ok(repair) => {
+                        for (p, v) in repair.moved {
+                            goals[v] = points[p];
+                            self.holder[p] = Some(v);
+                        }
                     }
+                    Err(AssignError::NoSpareVehicle { point }) => self.holder[point] = None,
+                    // an unknown or already removed vehicle: nothing to repair
+                    Err(_) => {}
                 }
             }
         } else {
-            for h in self.holder.iter_mut() {
-                if h.is_some_and(|i| !frame.ugvs[i].alive) {
-                    *h = None;
+            let alive: Vec<usize> = (0..frame.ugvs.len()).filter(|&i| frame.ugvs[i].alive).collect();
+            if alive.len() >= points.len() {
+                let pos: Vec<V2> = alive.iter().map(|&i| frame.ugvs[i].pos).collect();
+                // from the current positions: UGVs already on their point cost 0
+                if let Ok(a) = assignment::assign_points(points, &pos) {
+                    for &i in &alive {
+                        goals[i] = frame.ugvs[i].pos;
+                    }
+                    self.holder = a.vehicle_of_point.iter().map(|&k| Some(alive[k])).collect();
+                    for (p, h) in self.holder.iter().enumerate() {
+                        if let Some(i) = h {
+                            goals[*i] = points[p];
+                        }
+                    }
+                }
+            } else {
+                for h in self.holder.iter_mut() {
+                    if h.is_some_and(|i| !frame.ugvs[i].alive) {
+                        *h = None;
+                    }
                 }
             }
         }
@@ -146,7 +168,7 @@ impl Coordinator {
             for &i in &newly_lost {
                 self.lost[i] = true;
             }
-            self.reassign(frame);
+            self.reassign(frame, &newly_lost);
         }
         let fence_complete = self.fence_complete();
         let m = &self.model;

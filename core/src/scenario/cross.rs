@@ -15,7 +15,7 @@
 //! - the initial positions cannot be drawn (no room for the required separations);
 //! - the target starts outside the area;
 //! - the decentralised auction would replicate an n x n cost matrix in every agent
-//!   for thousands of UGVs.
+//!   for thousands of UGVs, or the greedy assignment sort millions of pairs.
 
 use super::check::num;
 use super::{AssignmentKind, Ctx, Layout, Scenario, ScenarioError, MAX_UGVS};
@@ -26,6 +26,10 @@ use crate::partition::guard_point_count;
 /// Most UGVs the decentralised auction handles: every UGV agent holds the whole cost
 /// matrix (n^2 f64; 8 MiB at 1024).
 pub const MAX_AUCTION_UGVS: u32 = 1024;
+
+/// Most UGVs the greedy assignment handles: it sorts every (point, UGV) pair (24 bytes
+/// each; 100 MiB at 2048).
+pub const MAX_GREEDY_UGVS: u32 = 2048;
 
 /// Largest exponent `1/s^2 - 1/a^2` of beta_ij at the protected radius (scaled): above
 /// ~709, `exp` overflows and beta(R) is 0 (DESIGN 2.1).
@@ -42,6 +46,15 @@ pub(super) fn check(s: &mut Scenario, c: &Ctx) -> Result<(), ScenarioError> {
     shell(c, "ugv", s.ugv.sensing_zone, s.ugv.protected_radius, s.ugv.length_unit)?;
     shell(c, "uav", s.uav.sensing_zone, s.uav.protected_radius, s.uav.length_unit)?;
     room(s, c)?;
+    if s.ugv.assignment == AssignmentKind::Greedy && s.ugv.count > MAX_GREEDY_UGVS {
+        return Err(c.err(
+            "ugv.assignment",
+            format!(
+                "\"greedy\" with {} UGVs sorts every (point, UGV) pair; allowed up to {MAX_GREEDY_UGVS} UGVs (use \"hungarian\")",
+                s.ugv.count
+            ),
+        ));
+    }
     if s.ugv.assignment == AssignmentKind::Auction && s.ugv.count > MAX_AUCTION_UGVS {
         return Err(c.err(
             "ugv.assignment",

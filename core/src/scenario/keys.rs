@@ -13,7 +13,7 @@ use crate::target::Motion;
 use serde::{Deserialize, Serialize};
 
 /// Most UGVs a scenario may have.
-pub const MAX_UGVS: u32 = 4096;
+pub const MAX_UGVS: u32 = 16384;
 /// Most UAVs a scenario may have.
 pub const MAX_UAVS: u32 = 1024;
 /// Largest length, metres (10 000 km).
