@@ -38,6 +38,11 @@ impl RosterWriter {
         Ok(())
     }
 
+    /// Whether the roster went out.
+    pub(crate) fn sent(&self) -> bool {
+        self.sent
+    }
+
     /// Delivers the roster to subscribers that appeared since it was sent.
     pub(crate) fn housekeep(&self) {
         if self.sent {

@@ -168,15 +168,19 @@ impl WorldPort {
             .coordinator
             .map(|l| CoordinatorPublishers { globals: join_id(l.publishers[0]), goals: join_id(l.publishers[1]) });
         if report.all_ready() {
-            let id = |v: u128| crate::wire::split_id(v);
-            let c = self.coordinator.unwrap_or(CoordinatorPublishers { globals: 0, goals: 0 });
-            self.roster.publish(&Roster {
-                frame: id(self.frame.id().value()),
-                globals: id(c.globals),
-                goals: id(c.goals),
-            })?;
+            self.publish_roster()?;
         }
         Ok(report)
+    }
+
+    /// Publishes the roster (once): who may publish frames, globals and goals.
+    fn publish_roster(&mut self) -> Result<(), BusError> {
+        if self.roster.sent() {
+            return Ok(());
+        }
+        let id = |v: u128| crate::wire::split_id(v);
+        let c = self.coordinator.unwrap_or(CoordinatorPublishers { globals: 0, goals: 0 });
+        self.roster.publish(&Roster { frame: id(self.frame.id().value()), globals: id(c.globals), goals: id(c.goals) })
     }
 
     fn drain_goals(&mut self) -> Result<(), BusError> {
@@ -301,6 +305,10 @@ impl WorldPort {
 
     /// Publishes the stop frame (no vehicles): every receiver exits.
     pub fn publish_stop(&mut self, tick: u64, t: f64) -> Result<(), BusError> {
+        // Receivers accept the stop only from the registered world: a world that gives
+        // up before everyone was ready publishes the roster (what it knows) first.
+        self.publish_roster()?;
+        self.roster.housekeep();
         let header = FrameHeader {
             tick,
             t,

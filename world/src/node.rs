@@ -159,6 +159,8 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
         if report.coordinator_missing {
             who.push("coordinator".into());
         }
+        // the ones that did come up leave at once
+        let _ = port.publish_stop(0, 0.0);
         return Err(NodeError::NotReady { waited: d.ready, missing: who.join(", ") });
     }
     let peers = Peers {
