@@ -49,11 +49,12 @@ pub fn run(model: &Model, spec: &BusSpec, agent: AgentId, opts: &Options) -> Res
     let bus = |source| NodeError::Bus { agent, source };
     let world = |source| NodeError::World { agent, source };
     let d = Deadlines::default();
-    let mut port = AgentPort::new(spec, agent).map_err(bus)?;
+    let mut me = Agent::new(model, agent);
+    let mut port = AgentPort::new(spec, agent, me.needs_globals()).map_err(bus)?;
     // the auction port exists before we are ready: every subscriber before the first bid
     let mut auction = agent_port(model, spec, agent).map_err(bus)?;
     let rogue = match opts.fault {
-        Some(Fault::OtherId(n)) => model.fleet().agent(n as usize).map(|a| AgentPort::new(spec, a)).transpose(),
+        Some(Fault::OtherId(n)) => model.fleet().agent(n as usize).map(|a| AgentPort::new(spec, a, false)).transpose(),
         _ => Ok(None),
     }
     .map_err(bus)?;
@@ -64,7 +65,6 @@ pub fn run(model: &Model, spec: &BusSpec, agent: AgentId, opts: &Options) -> Res
         }
     }
     let mut rogue = rogue;
-    let mut me = Agent::new(model, agent);
     let mut goals: Option<Goals> = None;
     let mut last: Option<u64> = None;
     loop {
@@ -100,14 +100,14 @@ pub fn run(model: &Model, spec: &BusSpec, agent: AgentId, opts: &Options) -> Res
             None
         };
         let goal = if agent.kind == Kind::Ugv {
-            // Central: the globals name the generation in force. Local: take whatever
-            // newer goal set has arrived (a reassignment after a loss).
+            // Take whatever newer goal set has arrived (a reassignment after a loss);
+            // central: the globals name the generation in force, wait for it if need be.
             let need = globals.map_or(1, |g| g.goal_generation.max(1));
-            if globals.is_none() {
-                if let Some(g) = port.latest_goals().map_err(bus)? {
-                    if goals.as_ref().is_none_or(|have| g.generation > have.generation) {
-                        goals = Some(g.clone());
-                    }
+            if let Some(g) = port.latest_goals().map_err(bus)? {
+                let newer = goals.as_ref().is_none_or(|have| g.generation > have.generation);
+                // central: never ahead of the generation the globals name
+                if newer && globals.is_none_or(|gl| g.generation <= gl.goal_generation) {
+                    goals = Some(g.clone());
                 }
             }
             if goals.as_ref().is_none_or(|g| g.generation < need) {

@@ -3,7 +3,7 @@
 use std::cell::Cell;
 use std::time::Instant;
 
-use cordon_core::frame::{AgentId, Control, Globals, Goals};
+use cordon_core::frame::{AgentId, Control, Globals, Goals, Kind};
 use iceoryx2::node::Node;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
@@ -77,8 +77,10 @@ pub struct AgentPort {
     id: u32,
     frames: FrameReader,
     roster: RosterReader,
-    globals: GlobalsSubscriber,
-    goals: GoalsReader,
+    /// Only an agent whose law needs the coordinator's globals reads them.
+    globals: Option<GlobalsSubscriber>,
+    /// Only UGVs read goals.
+    goals: Option<GoalsReader>,
     control: ControlPublisher,
     wake: Wake,
     announcer: Announcer,
@@ -87,8 +89,9 @@ pub struct AgentPort {
 }
 
 impl AgentPort {
-    /// Creates the node and ports of `agent`.
-    pub fn new(spec: &BusSpec, agent: AgentId) -> Result<Self, BusError> {
+    /// Creates the node and ports of `agent`; `globals`: its law reads the
+    /// coordinator's globals (central laws).
+    pub fn new(spec: &BusSpec, agent: AgentId, globals: bool) -> Result<Self, BusError> {
         let fleet = spec.shape.fleet;
         if !fleet.contains(agent) {
             return Err(BusError::InvalidSize {
@@ -120,8 +123,11 @@ impl AgentPort {
         Ok(AgentPort {
             frames: FrameReader::new(services::frame_subscriber(&node, spec)?),
             roster: RosterReader::default(),
-            globals: services::globals_subscriber(&node, spec)?,
-            goals: GoalsReader::new(services::goals_subscriber(&node, spec)?),
+            globals: if globals { Some(services::globals_subscriber(&node, spec)?) } else { None },
+            goals: match agent.kind {
+                Kind::Ugv => Some(GoalsReader::new(services::goals_subscriber(&node, spec)?)),
+                Kind::Uav => None,
+            },
             control,
             wake,
             announcer,
@@ -193,6 +199,9 @@ impl AgentPort {
     pub fn wait_globals(&mut self, tick: u64, deadline: Instant) -> Result<Globals, BusError> {
         let AgentPort { wake, frames, roster, globals, announcer, dropped, spec, node, id, .. } = self;
         let (id, wake) = (*id, &*wake);
+        let Some(globals) = globals.as_ref() else {
+            return Err(BusError::InvalidSize { what: "globals", detail: "this agent's port reads no globals".into() });
+        };
         let on_core = Cell::new(false);
         let r = bounded(
             "globals",
@@ -283,21 +292,23 @@ impl AgentPort {
         Ok(())
     }
 
-    fn drain_goals(&mut self) -> Result<(), BusError> {
-        let from = self.roster.poll(&self.node, &self.spec)?.map(|r| r.goals);
-        self.goals.drain(from, &self.spec.shape, &mut self.dropped)
+    fn no_goals() -> BusError {
+        BusError::InvalidSize { what: "goals", detail: "only UGVs read goals".into() }
     }
 
-    /// The newest goal set received so far (non-blocking).
+    /// The newest goal set received so far (non-blocking; drains the subscriber).
     pub fn latest_goals(&mut self) -> Result<Option<&Goals>, BusError> {
-        self.drain_goals()?;
-        Ok(self.goals.latest())
+        let from = self.roster.poll(&self.node, &self.spec)?.map(|r| r.goals);
+        let goals = self.goals.as_mut().ok_or_else(Self::no_goals)?;
+        goals.drain(from, &self.spec.shape, &mut self.dropped)?;
+        Ok(goals.latest())
     }
 
     /// Waits (polling every millisecond; meant for start-up) until a goal set of
     /// generation >= `min_generation` arrived.
     pub fn wait_goals(&mut self, min_generation: u32, deadline: Instant) -> Result<&Goals, BusError> {
         let AgentPort { goals, roster, announcer, dropped, spec, node, .. } = self;
+        let goals = goals.as_mut().ok_or_else(Self::no_goals)?;
         goals.wait(min_generation, deadline, |g| {
             announcer.housekeep();
             let from = roster.poll(node, spec)?.map(|r| r.goals);

@@ -81,6 +81,9 @@ pub mod limits;
 pub mod names;
 mod pinning;
 pub mod process;
+#[cfg(feature = "rogue")]
+#[allow(missing_docs)]
+pub mod rogue;
 mod roster;
 mod services;
 mod spec;

@@ -349,6 +349,9 @@ impl WorldPort {
                 page.set_target(self.target());
             }
         }
+        // goals are read every tick (a rogue's are dropped as they come, not at the
+        // next reassignment); the newest generation is kept for wait_goals
+        self.drain_goals()?;
         let mut controls = vec![None; n];
         let mut globals = None;
         let mut rogue = Vec::new();

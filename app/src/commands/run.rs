@@ -26,6 +26,10 @@ pub struct RunArgs {
     /// Replace an earlier run in the output directory.
     #[arg(long)]
     pub force: bool,
+    /// The run id of a multi-process run (prefix of its iceoryx2 services)
+    /// [default: <name>-s<seed>-<pid>].
+    #[arg(long)]
+    pub run_id: Option<String>,
     /// Run world, coordinator and agents in this one process.
     #[arg(long)]
     pub inproc: bool,
@@ -120,7 +124,7 @@ pub fn run_multiprocess(model: &Model, dir: &Path, a: &RunArgs) -> Result<(), Ex
     let opts = launch::LaunchOpts {
         bin_dir,
         out: dir.to_path_buf(),
-        run_id: launch::default_run_id(model),
+        run_id: a.run_id.clone().unwrap_or_else(|| launch::default_run_id(model)),
         strategy,
         grace: cordon_bus::Deadlines::default().grace,
         faults: faults.iter().filter_map(|z| parse_fault(z)).collect(),

@@ -357,9 +357,9 @@ fn agent(c: &Lockstep, id: u32) -> Result<(), BenchError> {
         value: id.to_string(),
         detail: format!("not in 0..{}", c.agents),
     })?;
-    let mut port = AgentPort::new(&spec, me)?;
+    let mut port = AgentPort::new(&spec, me, c.central)?;
     port.announce_ready()?;
-    if c.central {
+    if c.central && me.kind == cordon_core::frame::Kind::Ugv {
         // Like the real agent: its goal comes first (exercises the goals path).
         port.wait_goals(1, Instant::now() + IDLE)?;
     }
