@@ -39,9 +39,9 @@ fn wait_running(pid: u32, agents: usize) -> Vec<(u32, String)> {
             && c.iter().any(|(_, n)| n == "cordon-world")
             && c.iter().any(|(_, n)| n == "cordon-coordina")
         {
-            // give them time to get into the tick loop
+            // give them time to get into the tick loop; the pids are the ones seen up
             std::thread::sleep(Duration::from_millis(1500));
-            return children(pid);
+            return c;
         }
         assert!(start.elapsed() < Duration::from_secs(30), "the run never came up: {c:?}");
         std::thread::sleep(Duration::from_millis(20));
@@ -230,10 +230,11 @@ fn zoo_hang_ignore_term_and_never_start() {
     // ignore SIGTERM: the run completes and the launcher SIGKILLs it after the grace
     let d = tmpdir("zoo-term");
     let child = spawn(&d, &["--set", "run.max_time=10.0", "--fault", "ugv:1:ignore-term"]);
-    let pid = child.id();
+    let procs = wait_running(child.id(), 41);
     let out = child.wait_with_output().expect("wait");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(children(pid).is_empty());
+    // the pids seen during the run are gone (the one that ignored SIGTERM was killed)
+    assert_all_gone(&procs);
     // never start: a clear error naming who did not come up
     let d = tmpdir("zoo-never");
     let out = run(&d, &["--set", "run.max_time=10.0", "--ready-timeout-s", "3", "--fault", "ugv:7:never"]);

@@ -1,7 +1,7 @@
 //! Every vehicle its own process: `cordon run` (no --inproc) and scripts/launch.sh must
 //! reproduce the in-process run byte for byte, leave no process and no iceoryx2 file.
 
-use cordon_testkit::{bin, leftovers, paper, processes, root, serial, tmpdir};
+use cordon_testkit::{bin, gone, leftovers, paper, processes, root, serial, tmpdir};
 use std::fs;
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
@@ -61,14 +61,17 @@ fn multiprocess_equals_inproc_and_leaves_nothing() {
     inproc(&a, &[]);
     let child = spawn_run(&b, &[]);
     let pid = child.id();
-    // While the run goes: 41 agent processes, children of this cordon run.
+    // While the run goes: 41 agent processes, children of this cordon run (their pids
+    // kept: after the run they must be gone, not merely reparented).
     let start = Instant::now();
     let mut most = 0;
+    let mut seen: Vec<u32> = Vec::new();
     while start.elapsed() < Duration::from_secs(30) {
         let ps = processes();
-        let n = ps.iter().filter(|p| p.ppid == pid && p.comm == "cordon-agent").count();
-        most = most.max(n);
-        if most == 41 {
+        let kids: Vec<_> = ps.iter().filter(|p| p.ppid == pid).collect();
+        seen.extend(kids.iter().map(|p| p.pid).filter(|p| !seen.contains(p)).collect::<Vec<_>>());
+        most = most.max(kids.iter().filter(|p| p.comm == "cordon-agent").count());
+        if most == 41 && seen.len() >= 43 {
             break;
         }
         std::thread::sleep(Duration::from_millis(20));
@@ -83,8 +86,9 @@ fn multiprocess_equals_inproc_and_leaves_nothing() {
     assert!(s["tick_latency_us"]["p50"].as_f64().unwrap_or(0.0) > 0.0);
     assert!(stdout.contains("43 processes"), "{stdout}");
     // Afterwards: none of the run's processes, no iceoryx2 file of the run.
-    let ps = processes();
-    assert!(ps.iter().all(|p| p.ppid != pid), "a child of the run survived");
+    assert_eq!(seen.len(), 43, "world, coordinator and 41 agents seen during the run");
+    let alive: Vec<u32> = seen.iter().copied().filter(|&p| !gone(p)).collect();
+    assert!(alive.is_empty(), "processes of the run survived it: {alive:?}");
     let left = leftovers(&format!("-{pid}"));
     assert!(left.is_empty(), "left behind: {left:?}");
 }
