@@ -22,10 +22,12 @@ enum Cmd {
     /// Many seeds in process on every core: per-seed rows (CSV), aggregate (JSON) and a
     /// markdown table on stdout.
     Sweep {
+        /// Scenario file (TOML, see README "Scenario keys").
         scenario: PathBuf,
         /// Seeds, inclusive: A..B.
         #[arg(long, default_value = "1..20")]
         seeds: String,
+        /// Override a scenario key: section.key=value (TOML value syntax). Repeatable.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
         /// Worker threads [default: every core].
@@ -39,10 +41,14 @@ enum Cmd {
     /// processes are all gone; a live run is never touched).
     Clean,
     /// Redraw the figures of a run directory (into RUN_DIR/figures/).
-    Plot { run_dir: PathBuf },
+    Plot {
+        /// A run directory (holds run.bin).
+        run_dir: PathBuf,
+    },
     /// Rebuild the CSVs (--format csv) or write an MCAP file for Foxglove (--format mcap)
     /// from RUN_DIR/run.bin.
     Export {
+        /// A run directory (holds run.bin).
         run_dir: PathBuf,
         #[arg(long, value_enum)]
         format: files::ExportFormat,
@@ -63,10 +69,12 @@ enum Cmd {
     },
     /// Validate a scenario and print its derived layout.
     Check {
+        /// Scenario file (TOML, see README "Scenario keys").
         scenario: PathBuf,
         /// RNG seed (overrides run.seed).
         #[arg(long)]
         seed: Option<u64>,
+        /// Override a scenario key: section.key=value (TOML value syntax). Repeatable.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
         /// Also write the complete effective scenario (every default filled in) here.
