@@ -17,6 +17,7 @@ use cordon_core::switching::{mean, Phase};
 use cordon_core::V2;
 
 use perception::Perception;
+use std::sync::Arc;
 
 /// What an agent is given on one tick.
 #[derive(Debug, Clone, Copy)]
@@ -37,15 +38,17 @@ pub struct Observation<'a> {
 pub struct Agent {
     pub kind: Kind,
     pub id: usize,
-    model: Model,
+    /// Shared: the in-process runner holds thousands of agents, and the model holds
+    /// every guard point.
+    model: Arc<Model>,
     perception: Perception,
 }
 
 impl Agent {
-    pub fn new(model: &Model, agent: AgentId) -> Self {
+    pub fn new(model: &Arc<Model>, agent: AgentId) -> Self {
         let number = model.fleet().number(agent) as u32;
         let perception = Perception::new(&model.scenario.comm, model.scenario.run.seed, number);
-        Agent { kind: agent.kind, id: agent.index, model: model.clone(), perception }
+        Agent { kind: agent.kind, id: agent.index, model: Arc::clone(model), perception }
     }
 
     /// Whether this agent needs the coordinator's globals of the tick before it can act.

@@ -49,7 +49,7 @@ pub fn run(model: &Model, spec: &BusSpec, agent: AgentId, opts: &Options) -> Res
     let bus = |source| NodeError::Bus { agent, source };
     let world = |source| NodeError::World { agent, source };
     let d = Deadlines::default();
-    let mut me = Agent::new(model, agent);
+    let mut me = Agent::new(&std::sync::Arc::new(model.clone()), agent);
     let mut port = AgentPort::new(spec, agent, me.needs_globals()).map_err(bus)?;
     // the auction port exists before we are ready: every subscriber before the first bid
     let mut auction = agent_port(model, spec, agent).map_err(bus)?;

@@ -18,6 +18,15 @@ pub enum RunError {
     Record(#[from] RecordError),
     #[error(transparent)]
     Model(#[from] PartitionError),
+    /// The thread pool of `--threads` could not be built.
+    #[error("threads: {0}")]
+    Threads(String),
+}
+
+impl RunError {
+    pub(crate) fn threads(e: rayon::ThreadPoolBuildError) -> Self {
+        RunError::Threads(e.to_string())
+    }
 }
 
 /// Why a multi-process run failed.

@@ -10,37 +10,118 @@
 //! A UGV agent is given the UGVs around it from the spatial index of frame(t) (cells of
 //! side `ugv.sensing_zone`, `cordon_core::index::Grid`), the very index the world
 //! process publishes with each frame; a UAV agent every UAV.
+//!
+//! With [`Options::threads`] > 1 the agents' steps of a tick run on a thread pool. Each
+//! agent's step reads only frame(t), globals(t) and its own state, so the controls, and
+//! everything after them, are the same bits on any number of threads.
+
+use std::sync::Arc;
 
 use cordon_agent::{Agent, Observation};
 use cordon_coordinator::Coordinator;
-use cordon_core::frame::AgentId;
-use cordon_core::frame::Vehicle;
-use cordon_core::index::ugv_index;
+use cordon_core::frame::{AgentId, Frame, Globals, Goals, Vehicle};
+use cordon_core::index::{ugv_index, Grid};
 use cordon_core::init::initial_state;
 use cordon_core::model::Model;
+use cordon_core::V2;
+use rayon::prelude::*;
 
 use crate::error::RunError;
 use cordon_record::output::{Recorder, TickView};
 use cordon_world::{Controls, World};
 
+/// How the in-process runner runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Options {
+    /// Threads for the agents' steps; 1: all on the calling thread (what `cordon sweep`
+    /// uses, one mission per core).
+    pub threads: usize,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options { threads: 1 }
+    }
+}
+
+/// Fly one whole mission in this process on the calling thread; see [`run_with`].
+pub fn run(
+    model: &Model,
+    recorders: &mut [&mut dyn Recorder],
+    on_tick: impl FnMut(&mut World) -> bool,
+) -> Result<World, RunError> {
+    run_with(model, &Options::default(), recorders, on_tick)
+}
+
 /// Fly one whole mission in this process; every tick goes to each recorder.
 /// `on_tick(world)` runs after every tick (progress, fault injection in tests); it
 /// returns false to stop the run early (an interrupted run).
 /// Returns the final world (its `metrics` hold the summary's numbers).
-pub fn run(
+pub fn run_with(
+    model: &Model,
+    opts: &Options,
+    recorders: &mut [&mut dyn Recorder],
+    on_tick: impl FnMut(&mut World) -> bool,
+) -> Result<World, RunError> {
+    if opts.threads <= 1 {
+        return mission(model, recorders, on_tick, |ugvs, ctx, out| {
+            let mut scratch = Scratch::default();
+            for (i, (a, u)) in ugvs.iter_mut().zip(out.iter_mut()).enumerate() {
+                *u = ugv_control(a, i, ctx, &mut scratch);
+            }
+        });
+    }
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(opts.threads).build().map_err(RunError::threads)?;
+    mission(model, recorders, on_tick, |ugvs, ctx, out| {
+        pool.install(|| {
+            ugvs.par_iter_mut()
+                .zip(out.par_iter_mut())
+                .enumerate()
+                .for_each_init(Scratch::default, |s, (i, (a, u))| *u = ugv_control(a, i, ctx, s))
+        })
+    })
+}
+
+/// What every UGV agent of a tick reads.
+struct TickCtx<'a> {
+    frame: &'a Frame,
+    globals: &'a Globals,
+    goals: &'a Goals,
+    grid: &'a Grid,
+}
+
+/// One thread's buffers for building observations.
+#[derive(Default)]
+struct Scratch {
+    near: Vec<usize>,
+    around: Vec<(usize, Vehicle)>,
+}
+
+fn ugv_control(a: &mut Agent, i: usize, ctx: &TickCtx, s: &mut Scratch) -> V2 {
+    let frame = ctx.frame;
+    let me = frame.ugvs[i];
+    ctx.grid.near(me.pos, a.radius().unwrap_or(f64::INFINITY), &mut s.near);
+    s.around.clear();
+    s.around.extend(s.near.iter().map(|&j| (j, frame.ugvs[j])));
+    let obs = Observation { tick: frame.tick, frame_phase: frame.phase, me, around: &s.around };
+    a.step(&obs, a.needs_globals().then_some(ctx.globals), ctx.goals.points[i])
+}
+
+fn mission(
     model: &Model,
     recorders: &mut [&mut dyn Recorder],
     mut on_tick: impl FnMut(&mut World) -> bool,
+    ugv_controls: impl Fn(&mut [Agent], &TickCtx, &mut [V2]),
 ) -> Result<World, RunError> {
     let init = initial_state(&model.scenario)?;
     let mut world = World::new(model, &init);
     let mut coordinator = Coordinator::new(model);
-    let mut ugvs: Vec<Agent> = (0..model.n_ugv()).map(|i| Agent::new(model, AgentId::ugv(i))).collect();
-    let mut uavs: Vec<Agent> = (0..model.n_uav()).map(|i| Agent::new(model, AgentId::uav(i))).collect();
+    let shared = Arc::new(model.clone());
+    let mut ugvs: Vec<Agent> = (0..model.n_ugv()).map(|i| Agent::new(&shared, AgentId::ugv(i))).collect();
+    let mut uavs: Vec<Agent> = (0..model.n_uav()).map(|i| Agent::new(&shared, AgentId::uav(i))).collect();
     let goals = coordinator.assign(&world.frame())?.clone();
     world.set_goals(&goals);
     let mut controls = Controls::zeros(model.n_ugv(), model.n_uav());
-    let mut near = Vec::new();
     let mut around: Vec<(usize, Vehicle)> = Vec::new();
     loop {
         let frame = world.frame();
@@ -50,19 +131,13 @@ pub fn run(
         }
         let goals = world.goals().clone();
         let grid = ugv_index(model, &frame);
-        for (i, a) in ugvs.iter_mut().enumerate() {
-            let me = frame.ugvs[i];
-            grid.near(me.pos, a.radius().unwrap_or(f64::INFINITY), &mut near);
-            around.clear();
-            around.extend(near.iter().map(|&j| (j, frame.ugvs[j])));
-            let obs = Observation { tick: frame.tick, frame_phase: frame.phase, me, around: &around };
-            controls.ugv[i] = a.step(&obs, a.needs_globals().then_some(&globals), goals.points[i]);
-        }
+        let ctx = TickCtx { frame: &frame, globals: &globals, goals: &goals, grid: &grid };
+        ugv_controls(&mut ugvs, &ctx, &mut controls.ugv);
         around.clear();
         around.extend(frame.uavs.iter().copied().enumerate());
         for (i, a) in uavs.iter_mut().enumerate() {
             let obs = Observation { tick: frame.tick, frame_phase: frame.phase, me: frame.uavs[i], around: &around };
-            controls.uav[i] = a.step(&obs, a.needs_globals().then_some(&globals), cordon_core::V2::zeros());
+            controls.uav[i] = a.step(&obs, a.needs_globals().then_some(&globals), V2::zeros());
         }
         let target = world.target_pos();
         let done = world.step(&globals, &controls);

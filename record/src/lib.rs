@@ -22,8 +22,10 @@ pub mod csv_export;
 pub mod detection;
 pub mod error;
 pub mod figures;
+pub mod latency;
 pub mod mcap_export;
 pub mod output;
+pub mod progress;
 pub mod run_dir;
 pub mod runbin;
 
@@ -31,5 +33,6 @@ pub use csv_export::{export_csv, export_csv_run, Exported};
 pub use error::RecordError;
 pub use figures::{plot_run, plot_run_to};
 pub use mcap_export::{export_mcap, export_mcap_run};
+pub use progress::Progress;
 pub use run_dir::RunDir;
 pub use runbin::{parse_run, read_run, Header, Run, RunBinWriter, Tick, FORMAT_VERSION, MAGIC, RUN_BIN};

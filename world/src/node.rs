@@ -23,8 +23,9 @@ use cordon_core::frame::{AgentId, Fleet, Globals};
 use cordon_core::init::{initial_state, InitError};
 use cordon_core::model::Model;
 use cordon_core::V2;
-use cordon_record::output::{write_resolved, CsvLog, Latency, Recorder, Summary, TickView};
-use cordon_record::{RecordError, RunBinWriter, RunDir};
+use cordon_record::latency::Histogram;
+use cordon_record::output::{write_resolved, CsvLog, Recorder, Summary, TickView};
+use cordon_record::{Progress, RecordError, RunBinWriter, RunDir};
 
 use crate::{Controls, World};
 
@@ -55,16 +56,6 @@ pub struct Options {
     /// Replace an earlier run there.
     pub force: bool,
     pub deadlines: Deadlines,
-}
-
-/// p50 / p99 / max of per-tick latencies, microseconds.
-pub fn latency_stats(samples: &mut [Duration]) -> Latency {
-    if samples.is_empty() {
-        return Latency { p50: 0.0, p99: 0.0, max: 0.0 };
-    }
-    samples.sort_unstable();
-    let q = |p: f64| samples[((samples.len() - 1) as f64 * p).round() as usize].as_secs_f64() * 1e6;
-    Latency { p50: q(0.5), p99: q(0.99), max: q(1.0) }
 }
 
 /// One tick's answers, gathered over as many `collect` calls as the faults need.
@@ -176,8 +167,11 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
     let init = initial_state(&model.scenario)?;
     let mut world = World::new(model, &init);
     let mut controls = Controls::zeros(model.n_ugv(), model.n_uav());
-    let mut lat: Vec<Duration> = Vec::new();
+    let mut lat = Histogram::default();
     let mut interrupted = false;
+    let sc = &model.scenario;
+    let max_ticks = (sc.run.max_time / sc.run.dt).ceil() as u64;
+    let mut progress = Progress::new(spec.run.as_str(), max_ticks, sc.run.dt);
     let result: Result<(), NodeError> = loop {
         if stop_requested() {
             interrupted = true;
@@ -193,7 +187,7 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
             Ok(g) => g,
             Err(e) => break Err(e),
         };
-        lat.push(t0.elapsed());
+        lat.record(t0.elapsed());
         for (id, from) in &got.rogue {
             world.metrics.rejected_controls += 1;
             let who = fleet.agent(*id as usize).map_or_else(|| format!("id {id}"), |a| a.to_string());
@@ -248,10 +242,12 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
         if let Err(e) = csv.record(&view).and_then(|_| bin.record(&view)) {
             break Err(e.into());
         }
+        progress.tick(tick);
         if done {
             break Ok(());
         }
     };
+    progress.finish();
     let _ = port.publish_stop(world.tick(), world.time());
     note_dropped(&port, &mut world, fleet);
     // Whatever happened, what was recorded so far is flushed and summarised.
@@ -260,7 +256,7 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
     let mut s =
         Summary::new(model, &world.metrics, &world.fence_gaps(), "multiprocess", started.elapsed().as_secs_f64());
     s.processes = Some(2 + spec.n_agents() as usize);
-    s.tick_latency_us = Some(latency_stats(&mut lat));
+    s.tick_latency_us = Some(lat.summary());
     s.interrupted = interrupted;
     s.write(&out)?;
     rd.finish()?;

@@ -1,13 +1,13 @@
 //! `cordon run`: one mission, in this process (`--inproc`) or as one process per role
 //! and vehicle (the default), writing the run directory.
 
-use super::{model, progress_bar};
+use super::model;
 use cordon::error::LaunchError;
 use cordon::{inproc, launch};
 use cordon_bus::process::Exit;
 use cordon_core::model::Model;
 use cordon_record::output::{write_resolved, CsvLog, Summary};
-use cordon_record::{run_dir, RunDir};
+use cordon_record::{run_dir, Progress, RunDir};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -33,6 +33,10 @@ pub struct RunArgs {
     /// Run world, coordinator and agents in this one process.
     #[arg(long)]
     pub inproc: bool,
+    /// With --inproc: threads for the agents' steps (0: every core). The results are
+    /// the same bits on any number of threads.
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
     /// Multi-process wake-up strategy: futex (fast) or events (iceoryx2 events, naive).
     #[arg(long, default_value = "futex")]
     pub strategy: String,
@@ -55,8 +59,14 @@ pub fn run(a: &RunArgs) -> Result<(), Exit> {
     let dir = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-s{}", s.run.name, s.run.seed)));
     run_dir::check(&dir, a.force).map_err(|e| Exit::Input(e.to_string()))?;
     if !a.inproc {
+        if a.threads != 1 {
+            return Err(Exit::Input(
+                "--threads: only with --inproc (a multi-process run has a process per vehicle)".into(),
+            ));
+        }
         return run_multiprocess(&model, &dir, a);
     }
+    let threads = if a.threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { a.threads };
     let rd = RunDir::create(&dir, a.force).map_err(|e| Exit::Run(e.to_string()))?;
     let out = rd.path().to_path_buf();
     write_resolved(&out, &model).map_err(|e| Exit::Run(e.to_string()))?;
@@ -64,17 +74,16 @@ pub fn run(a: &RunArgs) -> Result<(), Exit> {
     let mut bin = cordon_record::RunBinWriter::create(&out, &model).map_err(|e| Exit::Run(e.to_string()))?;
     let start = Instant::now();
     let max_ticks = (s.run.max_time / s.run.dt).ceil() as u64;
-    let pb = progress_bar(max_ticks, &format!("{}-s{}", s.run.name, s.run.seed));
+    let mut progress = Progress::new(&format!("{}-s{}", s.run.name, s.run.seed), max_ticks, s.run.dt);
     cordon_bus::process::install_signal_handlers();
-    let world = inproc::run(&model, &mut [&mut log, &mut bin], |w| {
-        if w.tick() % 200 == 0 {
-            pb.set_position(w.tick());
-        }
+    let opts = inproc::Options { threads };
+    let world = inproc::run_with(&model, &opts, &mut [&mut log, &mut bin], |w| {
+        progress.tick(w.tick());
         !cordon_bus::process::stop_requested()
     })
     .map_err(|e| Exit::Run(e.to_string()))?;
     let interrupted = cordon_bus::process::stop_requested();
-    pb.finish_and_clear();
+    progress.finish();
     log.finish().map_err(|e| Exit::Run(e.to_string()))?;
     bin.finish(world.metrics.detection.as_ref()).map_err(|e| Exit::Run(e.to_string()))?;
     let mut summary =

@@ -239,9 +239,10 @@ fn shell(c: &Ctx, group: &str, eps: f64, r: f64, l: f64) -> Result<(), ScenarioE
 
 /// Rejection sampling of the initial positions needs room.
 fn room(s: &Scenario, c: &Ctx) -> Result<(), ScenarioError> {
-    // ~ one eps-disc per vehicle in half the disc area.
+    // r >= sqrt(n) eps: the eps/2-discs cover at most 1/4 of the disc, far below the
+    // 0.547 at which random sequential placement jams.
     let need = (s.ugv.count as f64) * s.ugv.sensing_zone * s.ugv.sensing_zone;
-    if need > 0.5 * s.ugv.init_radius * s.ugv.init_radius {
+    if need > s.ugv.init_radius * s.ugv.init_radius {
         return Err(c.err(
             "ugv.init_radius",
             format!(
@@ -249,7 +250,7 @@ fn room(s: &Scenario, c: &Ctx) -> Result<(), ScenarioError> {
                 s.ugv.init_radius,
                 s.ugv.count,
                 s.ugv.sensing_zone,
-                (2.0 * need).sqrt()
+                need.sqrt()
             ),
         ));
     }

@@ -25,16 +25,26 @@ use cordon_core::V2;
 use std::process::ExitCode;
 use std::time::Duration;
 
+/// A rogue process on a live run's services (fault tests only): publishes samples from
+/// publishers nobody registered, well-formed or malformed; every receiver must drop and
+/// count them.
 #[derive(Parser)]
+#[command(name = "cordon-rogue")]
 struct Args {
     #[command(flatten)]
     run: RunArgs,
+    /// frame | globals | control | goals | lifecycle
     #[arg(long)]
     topic: String,
+    /// frame: unregistered, bad-length, bad-phase, nan; globals: unregistered,
+    /// bad-phase, nan; control: unregistered, bad-id, nan; goals: unregistered,
+    /// bad-length, nan; lifecycle: bad-kind, bad-id, bad-state, claim.
     #[arg(long)]
     case: String,
+    /// How many samples to publish.
     #[arg(long, default_value_t = 200)]
     count: u32,
+    /// Milliseconds between two samples.
     #[arg(long, default_value_t = 5)]
     period_ms: u64,
 }
