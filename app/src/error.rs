@@ -43,6 +43,9 @@ pub enum LaunchError {
     /// SIGINT / SIGTERM stopped the run (the world ended it cleanly).
     #[error("interrupted")]
     Interrupted,
+    /// A system limit is too low for the run (open files); the message says how to raise it.
+    #[error("{0}")]
+    Limit(String),
     /// The world process failed; the message says how and who died before it.
     #[error("{0}")]
     World(String),

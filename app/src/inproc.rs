@@ -13,7 +13,12 @@
 //! (`cordon_core::index`), and the same bits (the far ones weigh nothing). A UAV agent
 //! is given every UAV.
 //!
-//! With [`Options::threads`] > 1 the agents' steps of a tick run on a thread pool. Each
+//! The runner keeps freed memory in glibc's heap for the whole process
+//! ([`crate::malloc::retain_freed_memory`]): a tick's large blocks are reused, not
+//! faulted in again.
+//!
+//! With [`Options::threads`] > 1 the coordinator's step runs beside the agents' lists,
+//! and the agents' steps of a tick run on a thread pool. Each
 //! agent's step reads only frame(t), globals(t) and its own state, so the controls, and
 //! everything after them, are the same bits on any number of threads.
 
@@ -86,22 +91,10 @@ pub fn run_hooked(
     on_tick: impl FnMut(&mut World) -> bool,
 ) -> Result<World, RunError> {
     if opts.threads <= 1 {
-        return mission(model, recorders, before_step, on_tick, |ugvs, ctx, out| {
-            let mut scratch = Scratch::default();
-            for (i, (a, u)) in ugvs.iter_mut().zip(out.iter_mut()).enumerate() {
-                *u = ugv_control(a, i, ctx, &mut scratch);
-            }
-        });
+        return mission(model, recorders, before_step, on_tick, None);
     }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(opts.threads).build().map_err(RunError::threads)?;
-    mission(model, recorders, before_step, on_tick, |ugvs, ctx, out| {
-        pool.install(|| {
-            ugvs.par_iter_mut()
-                .zip(out.par_iter_mut())
-                .enumerate()
-                .for_each_init(Scratch::default, |s, (i, (a, u))| *u = ugv_control(a, i, ctx, s))
-        })
-    })
+    mission(model, recorders, before_step, on_tick, Some(&pool))
 }
 
 /// What every UGV agent of a tick reads.
@@ -148,8 +141,9 @@ fn mission(
     recorders: &mut [&mut dyn Recorder],
     mut before_step: impl BeforeStep,
     mut on_tick: impl FnMut(&mut World) -> bool,
-    ugv_controls: impl Fn(&mut [Agent], &TickCtx, &mut [V2]),
+    pool: Option<&rayon::ThreadPool>,
 ) -> Result<World, RunError> {
+    crate::malloc::retain_freed_memory();
     let init = initial_state(&model.scenario)?;
     let mut world = World::new(model, &init);
     let mut coordinator = Coordinator::new(model);
@@ -162,21 +156,41 @@ fn mission(
     let mut around: Vec<(usize, Vehicle)> = Vec::new();
     loop {
         let frame = world.frame();
-        let globals = coordinator.step(&frame);
+        let radius = ugvs.first().and_then(Agent::radius).filter(|r| r.is_finite() && *r > 0.0);
+        let lists_of = |frame: &Frame| {
+            radius.map(|r| {
+                let pos: Vec<V2> = frame.ugvs.iter().map(|v| v.pos).collect();
+                within(&pos, r)
+            })
+        };
+        // The coordinator's step and the agents' lists read only frame(t): on a pool they
+        // run side by side (the two largest serial parts of a tick, docs/benchmarks.md 3).
+        let (globals, lists) = match pool {
+            Some(p) => p.install(|| rayon::join(|| coordinator.step(&frame), || lists_of(&frame))),
+            None => (coordinator.step(&frame), lists_of(&frame)),
+        };
         if coordinator.goals().generation != world.goals().generation {
             world.set_goals(coordinator.goals());
         }
         let goals = world.goals().clone();
-        let radius = ugvs.first().and_then(Agent::radius).filter(|r| r.is_finite() && *r > 0.0);
-        let lists = radius.map(|r| {
-            let pos: Vec<V2> = frame.ugvs.iter().map(|v| v.pos).collect();
-            within(&pos, r)
-        });
         // the index only where no lists were built (an O(N log N) sort a tick saved)
         let grid = lists.is_none().then(|| ugv_index(model, &frame));
         let ctx =
             TickCtx { frame: &frame, globals: &globals, goals: &goals, grid: grid.as_ref(), lists: lists.as_ref() };
-        ugv_controls(&mut ugvs, &ctx, &mut controls.ugv);
+        match pool {
+            Some(p) => p.install(|| {
+                ugvs.par_iter_mut()
+                    .zip(controls.ugv.par_iter_mut())
+                    .enumerate()
+                    .for_each_init(Scratch::default, |s, (i, (a, u))| *u = ugv_control(a, i, &ctx, s))
+            }),
+            None => {
+                let mut scratch = Scratch::default();
+                for (i, (a, u)) in ugvs.iter_mut().zip(controls.ugv.iter_mut()).enumerate() {
+                    *u = ugv_control(a, i, &ctx, &mut scratch);
+                }
+            }
+        }
         around.clear();
         around.extend(frame.uavs.iter().copied().enumerate());
         for (i, a) in uavs.iter_mut().enumerate() {

@@ -80,6 +80,11 @@ fn signal_group(pgid: i32, sig: i32) {
 /// Spawn the run, wait for the world, clean up. Returns the number of processes.
 pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, LaunchError> {
     install_signal_handlers();
+    // The world and the coordinator hold descriptors for every agent; raised here, the
+    // limit is inherited by every process, and a run too big for it fails before any
+    // process starts.
+    let need = cordon_bus::process::open_files_needed(model.fleet().len());
+    cordon_bus::process::raise_open_files(need).map_err(LaunchError::Limit)?;
     // Every process reads the very same resolved scenario (the world writes its own
     // copy into the run directory).
     let scenario = std::env::temp_dir().join(format!("cordon-{}.toml", opts.run_id));

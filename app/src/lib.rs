@@ -9,5 +9,6 @@
 pub mod error;
 pub mod inproc;
 pub mod launch;
+pub mod malloc;
 pub mod replay;
 pub mod sweep;

@@ -59,6 +59,14 @@ impl RunArgs {
             .map_err(|e| Exit::Input(format!("--run-id {:?}: {e}", self.run_id)))?;
         Ok((model, spec))
     }
+
+    /// [`RunArgs::setup`] for the world and the coordinator, the processes connected to
+    /// every agent: their open-file limit raised first ([`crate::process::raise_open_files`]).
+    pub fn setup_hub(&self) -> Result<(Model, BusSpec), Exit> {
+        let (model, spec) = self.setup()?;
+        crate::process::raise_open_files(crate::process::open_files_needed(model.fleet().len())).map_err(Exit::Run)?;
+        Ok((model, spec))
+    }
 }
 
 /// `--kind ugv|uav`.

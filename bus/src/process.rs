@@ -48,6 +48,42 @@ pub fn alive(pid: u32) -> bool {
     }
 }
 
+/// Open files the world or the coordinator of a run of `agents` agent processes may
+/// hold: iceoryx2 keeps a descriptor open for every shared-memory segment it maps, a few
+/// per connection (the world held 5,888 at 1,016 agents; at 4,144 agents it ran out of
+/// the default 20,000 and connections failed with "Unable to establish connection").
+pub fn open_files_needed(agents: usize) -> u64 {
+    6 * agents as u64 + 512
+}
+
+/// Raise this process's soft limit of open files (`RLIMIT_NOFILE`) to `need`, and the
+/// hard limit too where the process may (root); without that, the soft limit goes to the
+/// hard one. An error when the hard limit stays below `need`, saying how to raise it.
+pub fn raise_open_files(need: u64) -> Result<(), String> {
+    let mut r = libc::rlimit { rlim_cur: 0, rlim_max: 0 };
+    // SAFETY: getrlimit/setrlimit only read and write the struct passed.
+    if unsafe { libc::getrlimit(libc::RLIMIT_NOFILE, &mut r) } != 0 {
+        return Err(format!("reading the open-file limit: {}", std::io::Error::last_os_error()));
+    }
+    if r.rlim_cur >= need {
+        return Ok(());
+    }
+    let both = libc::rlimit { rlim_cur: need, rlim_max: r.rlim_max.max(need) };
+    if unsafe { libc::setrlimit(libc::RLIMIT_NOFILE, &both) } == 0 {
+        return Ok(());
+    }
+    let soft = libc::rlimit { rlim_cur: r.rlim_max, rlim_max: r.rlim_max };
+    let raised = unsafe { libc::setrlimit(libc::RLIMIT_NOFILE, &soft) } == 0;
+    if raised && r.rlim_max >= need {
+        return Ok(());
+    }
+    Err(format!(
+        "this run needs about {need} open files in one process (iceoryx2 holds a descriptor per \
+         shared-memory segment, ~6 per agent); the limit here is {} (raise it: ulimit -n {need})",
+        if raised { r.rlim_max } else { r.rlim_cur }
+    ))
+}
+
 /// How a binary ended: the one reporting type of every cordon binary.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Exit {
@@ -127,5 +163,19 @@ pub fn wait_for_world<T>(
             }
             Err(e) => return Err(e.into()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn open_files_within_the_limit_pass_and_beyond_any_limit_say_how_to_raise_it() {
+        assert!(raise_open_files(16).is_ok());
+        // more than the kernel allows any process (fs.nr_open): the hard limit stays
+        let e = raise_open_files(u64::MAX / 2).unwrap_err();
+        assert!(e.contains("ulimit -n"), "{e}");
+        assert!(open_files_needed(4144) > 20_000, "the measured need of 4,144 agents");
     }
 }

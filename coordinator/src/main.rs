@@ -18,7 +18,7 @@ fn main() -> ExitCode {
     let a = Args::parse();
     let r = a
         .run
-        .setup()
+        .setup_hub()
         .and_then(|(model, spec)| run(&model, &spec, a.run.world_pid).map_err(|e| Exit::Run(e.to_string())));
     match r {
         Ok(()) => ExitCode::SUCCESS,

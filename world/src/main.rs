@@ -26,7 +26,7 @@ struct Args {
 fn main() -> ExitCode {
     init_tracing();
     let a = Args::parse();
-    let r = a.run.setup().and_then(|(model, spec)| {
+    let r = a.run.setup_hub().and_then(|(model, spec)| {
         let s = &model.scenario.run;
         let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-s{}", s.name, s.seed)));
         cordon_record::run_dir::check(&out, a.force).map_err(|e| Exit::Input(e.to_string()))?;
