@@ -43,6 +43,7 @@ pub fn bus_config(run: &RunId) -> Result<Config, BusError> {
     config.global.node.cleanup_dead_nodes_on_creation = false;
     config.global.node.cleanup_dead_nodes_on_destruction = false;
     config.global.service.cleanup_dead_nodes_on_open = false;
+    config.defaults.publish_subscribe.subscriber_expired_connection_buffer = crate::limits::EXPIRED_CONNECTION_BUFFER;
     let root = Path::new(IOX_ROOT.as_bytes()).map_err(|e| BusError::iox(format!("root path {IOX_ROOT:?}"), e))?;
     config.global.set_root_path(&root);
     Ok(config)

@@ -38,6 +38,15 @@ use crate::error::BusError;
 /// controls in 16 bits; shared memory grows with N² (frame segment).
 pub const MAX_AGENTS: u32 = 8192;
 
+/// Connections a subscriber keeps after their publisher left with samples it has not
+/// read yet (iceoryx2's `subscriber_expired_connection_buffer`, default 128). Every
+/// subscriber allocates and touches `this + max_publishers` connection slots of ~3.6 KB
+/// at creation: 128 made four 476 KB blocks in every agent process (~1.8 MB of its
+/// ~2.8 MB PSS). Publishers leave only at the end of a run or when they die, a few at
+/// a time; a sample beyond this buffer is dropped with a warning. Must be at least
+/// every service's `subscriber_max_borrowed_samples`.
+pub const EXPIRED_CONNECTION_BUFFER: usize = 8;
+
 /// Spare publishers / subscribers / listeners / notifiers / nodes per service.
 pub const EXTRA_PORTS: usize = 4;
 
