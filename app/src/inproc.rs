@@ -27,10 +27,11 @@ use std::sync::Arc;
 use cordon_agent::{Agent, Observation};
 use cordon_coordinator::Coordinator;
 use cordon_core::frame::{AgentId, Frame, Globals, Goals, Vehicle};
-use cordon_core::grid::{within, NeighbourLists};
+use cordon_core::grid::{within_on, NeighbourLists};
 use cordon_core::index::{ugv_index, Grid};
 use cordon_core::init::initial_state;
 use cordon_core::model::Model;
+use cordon_core::par::{Par, Serial};
 use cordon_core::V2;
 use rayon::prelude::*;
 
@@ -97,6 +98,20 @@ pub fn run_hooked(
     mission(model, recorders, before_step, on_tick, Some(&pool))
 }
 
+/// The runner's pool as the core's executor: pieces as rayon tasks.
+struct Pool<'a>(&'a rayon::ThreadPool);
+
+impl Par for Pool<'_> {
+    fn run(&self, n: usize, job: &(dyn Fn(usize) + Sync)) {
+        self.0.install(|| (0..n).into_par_iter().for_each(job));
+    }
+
+    fn pieces(&self) -> usize {
+        // a few per thread, so that one slow piece does not hold the others up
+        4 * self.0.current_num_threads()
+    }
+}
+
 /// What every UGV agent of a tick reads.
 struct TickCtx<'a> {
     frame: &'a Frame,
@@ -157,17 +172,21 @@ fn mission(
     loop {
         let frame = world.frame();
         let radius = ugvs.first().and_then(Agent::radius).filter(|r| r.is_finite() && *r > 0.0);
-        let lists_of = |frame: &Frame| {
+        let lists_of = |frame: &Frame, par: &dyn Par| {
             radius.map(|r| {
                 let pos: Vec<V2> = frame.ugvs.iter().map(|v| v.pos).collect();
-                within(&pos, r)
+                within_on(&pos, r, par)
             })
         };
         // The coordinator's step and the agents' lists read only frame(t): on a pool they
-        // run side by side (the two largest serial parts of a tick, docs/benchmarks.md 3).
+        // run side by side, each searching its cells in pieces (the largest parts of a
+        // tick after the agents', docs/benchmarks.md 3).
         let (globals, lists) = match pool {
-            Some(p) => p.install(|| rayon::join(|| coordinator.step(&frame), || lists_of(&frame))),
-            None => (coordinator.step(&frame), lists_of(&frame)),
+            Some(p) => {
+                let par = Pool(p);
+                p.install(|| rayon::join(|| coordinator.step_on(&frame, &par), || lists_of(&frame, &par)))
+            }
+            None => (coordinator.step(&frame), lists_of(&frame, &Serial)),
         };
         if coordinator.goals().generation != world.goals().generation {
             world.set_goals(coordinator.goals());

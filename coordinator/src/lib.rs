@@ -13,6 +13,7 @@ use cordon_core::frame::{Frame, Globals, Goals};
 use cordon_core::grid;
 use cordon_core::model::Model;
 use cordon_core::navigation::{phi, ugv_gamma, NavTerms};
+use cordon_core::par::{Par, Serial};
 use cordon_core::scenario::AssignmentKind;
 use cordon_core::switching::{mean, Phase};
 use cordon_core::V2;
@@ -161,6 +162,11 @@ impl Coordinator {
 
     /// The globals of tick `frame.tick`, and the phase decided on this frame.
     pub fn step(&mut self, frame: &Frame) -> Globals {
+        self.step_on(frame, &Serial)
+    }
+
+    /// [`Coordinator::step`] with the neighbour search on `par` (the same bits).
+    pub fn step_on(&mut self, frame: &Frame, par: &dyn Par) -> Globals {
         let newly_lost: Vec<usize> = (0..frame.ugvs.len())
             .filter(|&i| !frame.ugvs[i].alive && !self.lost.get(i).copied().unwrap_or(true))
             .collect();
@@ -178,7 +184,7 @@ impl Coordinator {
         // the live ones. Pairs through the spatial index (bit-identical to all pairs).
         let all = vec![true; ugv_pos.len()];
         let (shell, lu) = (&m.ugv_nav.shell, m.ugv_nav.length_unit);
-        let lists = grid::neighbour_lists(&ugv_pos, &all, shell, lu);
+        let lists = grid::neighbour_lists_on(&ugv_pos, &all, shell, lu, par);
         let gamma = ugv_gamma(&ugv_pos, &self.goals.points, &alive, lu);
         let (log_beta, _) = grid::log_beta(&ugv_pos, &all, &lists, shell, lu);
         let t = NavTerms { gamma, log_beta, breaches: 0 };

@@ -18,6 +18,7 @@
 use crate::collision::Shell;
 use crate::geometry::V2;
 use crate::navigation::{NavParams, NavTerms};
+use crate::par::{Par, Serial};
 
 /// For every vehicle, the ids of the others closer than eps, ascending (compressed rows).
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
@@ -124,10 +125,21 @@ fn sort_by_cell(order: &mut [(i64, i64, usize)]) {
 /// `pos` in metres; `shell` and the neighbour criterion in the group's scaled frame
 /// (`length_unit` metres per unit), as in `neighbour_terms`.
 pub fn neighbour_lists(pos: &[V2], alive: &[bool], shell: &Shell, length_unit: f64) -> NeighbourLists {
+    neighbour_lists_on(pos, alive, shell, length_unit, &Serial)
+}
+
+/// [`neighbour_lists`] with its cells searched on `par` (the same lists).
+pub fn neighbour_lists_on(
+    pos: &[V2],
+    alive: &[bool],
+    shell: &Shell,
+    length_unit: f64,
+    par: &dyn Par,
+) -> NeighbourLists {
     // Cell side eps, padded so that rounding in the cell index can never put two
     // vehicles closer than eps two cells apart.
     let cell = shell.eps2.sqrt() * length_unit * (1.0 + 1e-9);
-    lists_by(pos, alive, cell, |p, q| is_near(p, q, shell, length_unit))
+    lists_by(pos, alive, cell, |p, q| is_near(p, q, shell, length_unit), par)
 }
 
 /// For every vehicle, the others (every one, alive or not) within `radius` metres of it
@@ -138,13 +150,18 @@ pub fn neighbour_lists(pos: &[V2], alive: &[bool], shell: &Shell, length_unit: f
 /// (a NaN distance counts as within, as an index returns non-finite points to every
 /// query).
 pub fn within(pos: &[V2], radius: f64) -> NeighbourLists {
+    within_on(pos, radius, &Serial)
+}
+
+/// [`within`] with its cells searched on `par` (the same lists).
+pub fn within_on(pos: &[V2], radius: f64, par: &dyn Par) -> NeighbourLists {
     let all = vec![true; pos.len()];
     let r2 = radius * radius;
     let near = |p: V2, q: V2| !((p - q).norm_squared() > r2);
     if !(radius > 0.0 && radius.is_finite()) {
         return brute_by(pos, &all, near);
     }
-    lists_by(pos, &all, radius * (1.0 + 1e-9), near)
+    lists_by(pos, &all, radius * (1.0 + 1e-9), near, par)
 }
 
 fn brute_by(pos: &[V2], alive: &[bool], near: impl Fn(V2, V2) -> bool) -> NeighbourLists {
@@ -165,8 +182,16 @@ fn brute_by(pos: &[V2], alive: &[bool], near: impl Fn(V2, V2) -> bool) -> Neighb
 }
 
 /// The lists of the pairs `near(x_i, x_j)` through cells of side `cell` metres: `near`
-/// must hold only for pairs closer than `cell` on both axes.
-fn lists_by(pos: &[V2], alive: &[bool], cell: f64, near: impl Fn(V2, V2) -> bool) -> NeighbourLists {
+/// must hold only for pairs closer than `cell` on both axes. The occupied cells are
+/// split into `par.pieces()` runs searched independently; the lists are the same bits on
+/// any executor.
+fn lists_by(
+    pos: &[V2],
+    alive: &[bool],
+    cell: f64,
+    near: impl Fn(V2, V2) -> bool + Sync,
+    par: &dyn Par,
+) -> NeighbourLists {
     assert_eq!(pos.len(), alive.len(), "pos and alive differ in length");
     let n = pos.len();
     if !(0..n).all(|i| !alive[i] || (pos[i].x.is_finite() && pos[i].y.is_finite())) {
@@ -203,15 +228,67 @@ fn lists_by(pos: &[V2], alive: &[bool], cell: f64, near: impl Fn(V2, V2) -> bool
     }
     let occupied = cells.len();
     cells.push((i64::MAX, i64::MAX, order.len()));
-    // Each vehicle's neighbours, in the order the cells are visited: (id, first, count).
-    let mut found: Vec<usize> = Vec::with_capacity(8 * order.len());
-    let mut span = vec![(0usize, 0usize); n];
+    let pieces = par.pieces().clamp(1, occupied.max(1));
+    let bounds = |p: usize| (occupied * p / pieces, occupied * (p + 1) / pieces);
+    // Each piece's neighbours, in the order its cells are visited, and (id, first, count).
+    let out: Vec<std::sync::Mutex<Piece>> = (0..pieces).map(|_| Default::default()).collect();
+    let search = |p: usize| {
+        let (c0, c1) = bounds(p);
+        let mut piece = Piece::default();
+        search_cells(&cells, occupied, c0..c1, &order, &sorted_pos, &near, &mut piece);
+        if let Ok(mut slot) = out[p].lock() {
+            *slot = piece;
+        }
+    };
+    par.run(pieces, &search);
+    let out: Vec<Piece> = out.into_iter().map(|m| m.into_inner().unwrap_or_default()).collect();
+    // Compressed rows in id order.
+    let mut span = vec![(0usize, 0usize, 0usize); n];
+    let mut total = 0;
+    for (p, piece) in out.iter().enumerate() {
+        for &(i, at, len) in &piece.spans {
+            span[i] = (p, at, len);
+        }
+        total += piece.found.len();
+    }
+    let mut start = Vec::with_capacity(n + 1);
+    let mut ids = Vec::with_capacity(total);
+    start.push(0);
+    for &(p, at, len) in &span {
+        ids.extend_from_slice(&out[p].found[at..at + len]);
+        start.push(ids.len());
+    }
+    NeighbourLists { start, ids }
+}
+
+/// One piece's lists: the neighbours found, and per vehicle `(id, first, count)`.
+#[derive(Debug, Default)]
+struct Piece {
+    found: Vec<usize>,
+    spans: Vec<(usize, usize, usize)>,
+}
+
+/// The neighbours of the vehicles in occupied cells `range` (see [`lists_by`]).
+fn search_cells(
+    cells: &[(i64, i64, usize)],
+    occupied: usize,
+    range: std::ops::Range<usize>,
+    order: &[(i64, i64, usize)],
+    sorted_pos: &[V2],
+    near: &impl Fn(V2, V2) -> bool,
+    out: &mut Piece,
+) {
+    let Some(&(r0, c0, _)) = cells.get(range.start).filter(|_| range.start < occupied) else { return };
+    let first_at = |from: (i64, i64)| cells[..occupied].partition_point(|c| (c.0, c.1) < from);
     // For the rows below, at and above the visited cell: the first occupied cell at or
     // after (row, column - 1) and the first after (row, column + 1). Both only move
-    // forward as the visited cell does (keys ascend; saturating steps are monotone).
-    let mut lo = [0usize; 3];
-    let mut hi = [0usize; 3];
-    for ci in 0..occupied {
+    // forward as the visited cell does (keys ascend; saturating steps are monotone), so
+    // they start where the piece's first cell puts them.
+    let rows0 = [r0.saturating_sub(1), r0, r0.saturating_add(1)];
+    let mut lo = rows0.map(|rr| first_at((rr, c0.saturating_sub(1))));
+    let mut hi = lo;
+    out.found.reserve(8 * (cells[range.end].2 - cells[range.start].2));
+    for ci in range {
         let (r, c, first) = cells[ci];
         let end = cells[ci + 1].2;
         let mut runs = [(0usize, 0usize); 3];
@@ -229,15 +306,15 @@ fn lists_by(pos: &[V2], alive: &[bool], cell: f64, near: impl Fn(V2, V2) -> bool
         }
         for k in first..end {
             let (i, p) = (order[k].2, sorted_pos[k]);
-            let at = found.len();
+            let at = out.found.len();
             for &(a, b) in &runs {
                 for m in a..b {
                     if m != k && near(p, sorted_pos[m]) {
-                        found.push(order[m].2);
+                        out.found.push(order[m].2);
                     }
                 }
             }
-            let mine = &mut found[at..];
+            let mine = &mut out.found[at..];
             mine.sort_unstable();
             // saturated rows may repeat a run; keep each id once
             let mut len = 0;
@@ -247,19 +324,10 @@ fn lists_by(pos: &[V2], alive: &[bool], cell: f64, near: impl Fn(V2, V2) -> bool
                     len += 1;
                 }
             }
-            found.truncate(at + len);
-            span[i] = (at, len);
+            out.found.truncate(at + len);
+            out.spans.push((i, at, len));
         }
     }
-    // Compressed rows in id order.
-    let mut start = Vec::with_capacity(n + 1);
-    let mut ids = Vec::with_capacity(found.len());
-    start.push(0);
-    for &(at, len) in &span {
-        ids.extend_from_slice(&found[at..at + len]);
-        start.push(ids.len());
-    }
-    NeighbourLists { start, ids }
 }
 
 /// B = ln beta over all pairs from neighbour lists: bit-identical to
@@ -378,6 +446,42 @@ mod tests {
         // vehicles strung on a lattice of pitch exactly eps: every neighbour is on a cell edge
         let lattice: Vec<V2> = (0..100).map(|k| V2::new((k % 10) as f64 * 200.0, (k / 10) as f64 * 200.0)).collect();
         check(&lattice, &[true; 100], &p);
+    }
+
+    /// Runs the pieces last first, on as many pieces as asked: what a pool may do.
+    struct Backwards(usize);
+
+    impl crate::par::Par for Backwards {
+        fn run(&self, n: usize, job: &(dyn Fn(usize) + Sync)) {
+            (0..n).rev().for_each(job);
+        }
+
+        fn pieces(&self) -> usize {
+            self.0
+        }
+    }
+
+    /// The cells searched in pieces, in any order, give the lists of one piece: more
+    /// pieces than cells, a piece per cell, pieces splitting rows, dead vehicles, points
+    /// on cell edges and coincident ones.
+    #[test]
+    fn lists_in_pieces_equal_the_lists_of_one_piece() {
+        let mut rng = Rng::new(5, Stream::Target, 0);
+        let r = 200.0;
+        let mut pos = cloud(&mut rng, 900, 5000.0, V2::new(-100.0, 50.0));
+        pos.extend((0..49).map(|k| V2::new((k % 7) as f64 * r, (k / 7) as f64 * r)));
+        pos.push(pos[3]);
+        let alive: Vec<bool> = (0..pos.len()).map(|i| i % 11 != 4).collect();
+        let p = params();
+        let one = within(&pos, r);
+        let nb = neighbour_lists(&pos, &alive, &p.shell, p.length_unit);
+        assert!(one.total() > 500 && nb.total() > 300, "too few pairs: {} {}", one.total(), nb.total());
+        for pieces in [2, 3, 7, 64, 5000] {
+            assert_eq!(within_on(&pos, r, &Backwards(pieces)), one, "{pieces} pieces");
+            let on = neighbour_lists_on(&pos, &alive, &p.shell, p.length_unit, &Backwards(pieces));
+            assert_eq!(on, nb, "{pieces} pieces");
+        }
+        assert_eq!(within_on(&[], r, &Backwards(4)), within(&[], r));
     }
 
     #[test]

@@ -26,6 +26,7 @@ pub mod init;
 pub mod metrics;
 pub mod model;
 pub mod navigation;
+pub mod par;
 pub mod partition;
 pub mod rng;
 pub mod scenario;
