@@ -1,21 +1,24 @@
 //! # cordon-agent
 //!
 //! One vehicle's control step (DESIGN 2.2, 2.3, 3): from its own state, the vehicles of
-//! its kind around it ([`Observation`]) and — in `comm.nav = "central"` — the
-//! coordinator's globals of the same tick. The `cordon-agent` process ([`node`]) and the
-//! in-process runner both call [`Agent::step`]; there is no second copy of the math.
+//! its kind around it ([`Observation`]) as it perceives them ([`perception`]), the goal
+//! set and — only when its law needs them — the coordinator's globals of the same tick.
+//! The law is a plug-in chosen by `ugv.controller` / `uav.controller` ([`laws`]). The
+//! `cordon-agent` process ([`node`]) and the in-process runner both call
+//! [`Agent::step`]; there is no second copy of the math.
 
 pub mod faults;
+pub mod laws;
 pub mod node;
 pub mod perception;
 
-use cordon_core::flocking::{guidance, uav_accel, Formation};
 use cordon_core::frame::{AgentId, Globals, Kind, Vehicle};
 use cordon_core::model::Model;
-use cordon_core::navigation::{neighbour_terms, ugv_velocity, NavMode, NavTerms};
-use cordon_core::switching::{mean, Phase};
+use cordon_core::scenario::ScenarioError;
+use cordon_core::switching::Phase;
 use cordon_core::V2;
 
+use laws::{Registry, UavInput, UavLaw, UgvInput, UgvLaw};
 use perception::Perception;
 use std::sync::Arc;
 
@@ -33,8 +36,15 @@ pub struct Observation<'a> {
     pub around: &'a [(usize, Vehicle)],
 }
 
-/// One vehicle's controller.
-#[derive(Debug, Clone)]
+/// One vehicle's law.
+#[derive(Debug)]
+enum Control {
+    Ugv(Box<dyn UgvLaw>),
+    Uav(Box<dyn UavLaw>),
+}
+
+/// One vehicle's controller: its perception filter and its law.
+#[derive(Debug)]
 pub struct Agent {
     pub kind: Kind,
     pub id: usize,
@@ -42,18 +52,34 @@ pub struct Agent {
     /// every guard point.
     model: Arc<Model>,
     perception: Perception,
+    law: Control,
 }
 
 impl Agent {
-    pub fn new(model: &Arc<Model>, agent: AgentId) -> Self {
-        let number = model.fleet().number(agent) as u32;
-        let perception = Perception::new(&model.scenario.comm, model.scenario.run.seed, number);
-        Agent { kind: agent.kind, id: agent.index, model: Arc::clone(model), perception }
+    /// The agent with the law its scenario names among the built-in laws.
+    pub fn new(model: &Arc<Model>, agent: AgentId) -> Result<Self, ScenarioError> {
+        Agent::with_laws(model, agent, &Registry::builtin())
     }
 
-    /// Whether this agent needs the coordinator's globals of the tick before it can act.
+    /// The agent with the law its scenario names in `laws`; an unknown law or a bad
+    /// key of it is the scenario's error.
+    pub fn with_laws(model: &Arc<Model>, agent: AgentId, laws: &Registry) -> Result<Self, ScenarioError> {
+        let number = model.fleet().number(agent) as u32;
+        let perception = Perception::new(&model.scenario.comm, model.scenario.run.seed, number);
+        let law = match agent.kind {
+            Kind::Ugv => Control::Ugv(laws.ugv(model)?),
+            Kind::Uav => Control::Uav(laws.uav(model)?),
+        };
+        Ok(Agent { kind: agent.kind, id: agent.index, model: Arc::clone(model), perception, law })
+    }
+
+    /// Whether this agent needs the coordinator's globals of the tick before it can
+    /// act: its law says.
     pub fn needs_globals(&self) -> bool {
-        self.model.nav_mode == NavMode::Central
+        match &self.law {
+            Control::Ugv(l) => l.needs_globals(),
+            Control::Uav(l) => l.needs_globals(),
+        }
     }
 
     /// How far around itself (metres) the agent must be given the vehicles of its kind;
@@ -68,64 +94,20 @@ impl Agent {
 
     /// The control of tick `obs.tick`: a velocity [m/s] for a UGV, an acceleration
     /// [m/s^2] for a UAV. `globals` must be of the same tick when `needs_globals()`;
-    /// `goal` is this UGV's goal (ignored for UAVs).
-    pub fn step(&mut self, obs: &Observation, globals: Option<&Globals>, goal: V2) -> V2 {
-        match self.kind {
-            Kind::Ugv => self.ugv(obs, globals, goal),
-            Kind::Uav => self.uav(obs, globals),
-        }
-    }
-
-    fn ugv(&mut self, obs: &Observation, globals: Option<&Globals>, goal: V2) -> V2 {
+    /// `goals` is every UGV's goal by number, the goal set in force (empty for UAVs).
+    pub fn step(&mut self, obs: &Observation, globals: Option<&Globals>, goals: &[V2]) -> V2 {
         let seen = self.perception.perceive(obs.tick, obs.me, self.id, obs.around);
-        let m = &self.model;
-        let me = obs.me;
-        if !me.alive {
-            return V2::zeros();
-        }
-        let others = seen.iter().map(|s| (s.id, s.vehicle.pos));
-        let nb = neighbour_terms(self.id, me.pos, others, &m.ugv_nav.shell, m.ugv_nav.length_unit);
-        let global = match (m.nav_mode, globals) {
-            (NavMode::Central, Some(g)) => Some(NavTerms { gamma: g.gamma, log_beta: g.log_beta, breaches: 0 }),
-            _ => None,
-        };
-        ugv_velocity(me.pos, goal, &nb, global.as_ref(), &m.ugv_nav, m.scenario.ugv.max_speed)
-    }
-
-    fn uav(&mut self, obs: &Observation, globals: Option<&Globals>) -> V2 {
-        let seen = self.perception.perceive(obs.tick, obs.me, self.id, obs.around);
-        let m = &self.model;
-        let (phase, global) = match (m.nav_mode, globals) {
-            (NavMode::Central, Some(g)) => {
-                (g.phase, Some(NavTerms { gamma: g.gamma_a, log_beta: g.log_beta_a, breaches: 0 }))
+        let (tick, id, me) = (obs.tick, self.id, obs.me);
+        match &mut self.law {
+            Control::Ugv(law) => {
+                // a UGV without a goal in the set holds still (the process checks first)
+                let Some(&goal) = goals.get(id).filter(|_| me.alive) else { return V2::zeros() };
+                law.velocity(&UgvInput { tick, id, me, goal, goals, seen: &seen, globals })
             }
-            _ => (obs.frame_phase, None),
-        };
-        if !phase.uavs_active() {
-            return V2::zeros();
+            Control::Uav(law) => {
+                law.accel(&UavInput { tick, id, me, frame_phase: obs.frame_phase, seen: &seen, globals })
+            }
         }
-        let sweep = m.switching.sweep(phase).or(m.switching.columns.last());
-        let Some(sweep) = sweep else { return V2::zeros() };
-        // Every UAV by its number; the ones not seen drop out of the terms.
-        let n = m.n_uav();
-        let mut pos = vec![obs.me.pos; n];
-        let mut vel = vec![obs.me.vel; n];
-        let mut visible = vec![false; n];
-        for s in seen.iter().filter(|s| s.id < n) {
-            (pos[s.id], vel[s.id], visible[s.id]) = (s.vehicle.pos, s.vehicle.vel, true);
-        }
-        let mean_x = mean(seen.iter().map(|s| s.vehicle.pos)).x;
-        let l = guidance(sweep.centre_x, sweep.direction, mean_x, &m.uav);
-        let lu = m.uav.nav.length_unit;
-        let nb = neighbour_terms(self.id, obs.me.pos, seen.iter().map(|s| (s.id, s.vehicle.pos)), &m.uav.nav.shell, lu);
-        // Formation edges to vehicles this agent cannot see drop out of its terms.
-        let formation = if visible.iter().all(|v| *v) {
-            std::borrow::Cow::Borrowed(&m.formation)
-        } else {
-            let edges = m.formation.edges.iter().copied().filter(|&(a, b, _)| visible[a] && visible[b]).collect();
-            std::borrow::Cow::Owned(Formation { edges })
-        };
-        uav_accel(self.id, &pos, &vel, &formation, &nb, global.as_ref(), l, &m.uav)
     }
 }
 
@@ -151,8 +133,9 @@ mod tests {
             let s = parse(CELLS, "c.toml", "c", &comm).unwrap();
             let m = Arc::new(Model::new(&s).unwrap());
             let n = m.n_ugv();
-            let mut by_index: Vec<Agent> = (0..n).map(|i| Agent::new(&m, AgentId::ugv(i))).collect();
-            let mut by_lists = by_index.clone();
+            let agents = || (0..n).map(|i| Agent::new(&m, AgentId::ugv(i))).collect::<Result<Vec<Agent>, _>>();
+            let mut by_index = agents().unwrap();
+            let mut by_lists = agents().unwrap();
             let r = by_index[0].radius().unwrap();
             let mut rng = Rng::new(13, Stream::Target, 0);
             let mut pos: Vec<V2> = (0..n).map(|_| V2::new(rng.range(0.0, 900.0), rng.range(0.0, 900.0))).collect();
@@ -181,9 +164,9 @@ mod tests {
                     let a: Vec<(usize, Vehicle)> = near.iter().map(|&j| (j, frame[j])).collect();
                     let b: Vec<(usize, Vehicle)> = lists.of(i).iter().map(|&j| (j, frame[j])).collect();
                     let obs = |around| Observation { tick, frame_phase: Phase::Converge, me: frame[i], around };
-                    let goal = V2::new(450.0, 450.0);
-                    let ua = by_index[i].step(&obs(&a), Some(&g), goal);
-                    let ub = by_lists[i].step(&obs(&b), Some(&g), goal);
+                    let goals = vec![V2::new(450.0, 450.0); n];
+                    let ua = by_index[i].step(&obs(&a), Some(&g), &goals);
+                    let ub = by_lists[i].step(&obs(&b), Some(&g), &goals);
                     assert_eq!(
                         (ua.x.to_bits(), ua.y.to_bits()),
                         (ub.x.to_bits(), ub.y.to_bits()),

@@ -2,6 +2,7 @@
 
 use clap::Parser;
 use cordon_agent::faults::Fault;
+use cordon_agent::laws::Registry;
 use cordon_agent::node::{run, Options};
 use cordon_bus::args::{KindArg, RunArgs};
 use cordon_bus::process::{init_tracing, Exit};
@@ -42,7 +43,9 @@ fn agent(a: &Args) -> Result<(), Exit> {
             libc::signal(libc::SIGTERM, libc::SIG_IGN);
         }
     }
-    let (model, spec) = a.run.setup()?;
+    let (mut model, spec) = a.run.setup()?;
+    let file = a.run.scenario.display().to_string();
+    Registry::builtin().resolve(&mut model.scenario, &file).map_err(|e| Exit::Input(e.to_string()))?;
     let agent = AgentId { kind: a.kind.into(), index: a.id };
     if !model.fleet().contains(agent) {
         let n = model.fleet().count(agent.kind);

@@ -4,7 +4,8 @@
 //! ports (+ the auction port for a UGV in auction mode) -> announce ready
 //! loop { wait frame(t) (a dead or silent world ends it) -> stop? exit
 //!        [tick 0, auction: agree on every goal with the other UGV agents]
-//!        [central law: wait globals(t)] -> goal in force -> Agent::step -> publish control(t) }
+//!        [a law that needs them: wait globals(t)] -> goal set in force -> Agent::step
+//!        -> publish control(t) }
 //! ```
 //! The step is [`crate::Agent::step`], the very function the in-process runner calls.
 
@@ -32,6 +33,8 @@ pub enum NodeError {
     Auction { agent: AgentId, source: AuctionError },
     #[error("agent {agent}: no goal in goal set {generation}")]
     NoGoal { agent: AgentId, generation: u32 },
+    #[error("agent {agent}: {source}")]
+    Law { agent: AgentId, source: cordon_core::scenario::ScenarioError },
 }
 
 /// How the process was started.
@@ -48,7 +51,8 @@ pub fn run(model: &Model, spec: &BusSpec, agent: AgentId, opts: &Options) -> Res
     let bus = |source| NodeError::Bus { agent, source };
     let world = |source| NodeError::World { agent, source };
     let d = Deadlines::default();
-    let mut me = Agent::new(&std::sync::Arc::new(model.clone()), agent);
+    let mut me =
+        Agent::new(&std::sync::Arc::new(model.clone()), agent).map_err(|source| NodeError::Law { agent, source })?;
     let mut port = AgentPort::new(spec, agent, me.needs_globals()).map_err(bus)?;
     // the auction port exists before we are ready: every subscriber before the first bid
     let mut auction = agent_port(model, spec, agent).map_err(bus)?;
@@ -108,7 +112,7 @@ pub fn run(model: &Model, spec: &BusSpec, agent: AgentId, opts: &Options) -> Res
         } else {
             None
         };
-        let goal = if agent.kind == Kind::Ugv {
+        let points: &[V2] = if agent.kind == Kind::Ugv {
             // Take whatever newer goal set has arrived (a reassignment after a loss);
             // central: the globals name the generation in force, wait for it if need be.
             let need = globals.map_or(1, |g| g.goal_generation.max(1));
@@ -123,9 +127,13 @@ pub fn run(model: &Model, spec: &BusSpec, agent: AgentId, opts: &Options) -> Res
                 goals = Some(port.wait_goals(need, Instant::now() + d.world_silence).map_err(bus)?.clone());
             }
             let g = goals.as_ref().ok_or(NodeError::NoGoal { agent, generation: need })?;
-            *g.points.get(agent.index).ok_or(NodeError::NoGoal { agent, generation: g.generation })?
+            if g.points.get(agent.index).is_none() {
+                return Err(NodeError::NoGoal { agent, generation: g.generation });
+            }
+            // every UGV's goal: the law may weigh its neighbours' (ugv.controller = "dnf")
+            &g.points
         } else {
-            V2::zeros()
+            &[]
         };
         // own state and the vehicles around it, read from the frame's slots: the cells
         // around this UGV only (the very set `Grid::near` gives the in-process runner)
@@ -148,7 +156,7 @@ pub fn run(model: &Model, spec: &BusSpec, agent: AgentId, opts: &Options) -> Res
         };
         hint = Some(own.pos);
         let obs = Observation { tick, frame_phase: frame.phase(), me: own, around: &around };
-        let mut u = me.step(&obs, globals.as_ref(), goal);
+        let mut u = me.step(&obs, globals.as_ref(), points);
         match opts.fault {
             Some(Fault::Nan(n)) if tick >= n => u = V2::new(f64::NAN, f64::NAN),
             Some(Fault::TooFast(n)) if tick >= n => u *= 1000.0,

@@ -18,6 +18,9 @@ pub enum RunError {
     Record(#[from] RecordError),
     #[error(transparent)]
     Model(#[from] PartitionError),
+    /// The scenario names a law the registry does not hold, or a bad key of one.
+    #[error(transparent)]
+    Law(#[from] cordon_core::scenario::ScenarioError),
     /// The thread pool of `--threads` could not be built.
     #[error("threads: {0}")]
     Threads(String),

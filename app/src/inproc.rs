@@ -19,6 +19,7 @@
 
 use std::sync::Arc;
 
+use cordon_agent::laws::Registry;
 use cordon_agent::{Agent, Observation};
 use cordon_coordinator::Coordinator;
 use cordon_core::frame::{AgentId, Frame, Globals, Goals, Vehicle};
@@ -85,8 +86,21 @@ pub fn run_hooked(
     before_step: impl BeforeStep,
     on_tick: impl FnMut(&mut World) -> bool,
 ) -> Result<World, RunError> {
+    run_laws(model, opts, &Registry::builtin(), recorders, before_step, on_tick)
+}
+
+/// [`run_hooked`] with the laws of `laws` (a registry with laws of its own, README
+/// "Write your own controller") in place of the built-in ones.
+pub fn run_laws(
+    model: &Model,
+    opts: &Options,
+    laws: &Registry,
+    recorders: &mut [&mut dyn Recorder],
+    before_step: impl BeforeStep,
+    on_tick: impl FnMut(&mut World) -> bool,
+) -> Result<World, RunError> {
     if opts.threads <= 1 {
-        return mission(model, recorders, before_step, on_tick, |ugvs, ctx, out| {
+        return mission(model, laws, recorders, before_step, on_tick, |ugvs, ctx, out| {
             let mut scratch = Scratch::default();
             for (i, (a, u)) in ugvs.iter_mut().zip(out.iter_mut()).enumerate() {
                 *u = ugv_control(a, i, ctx, &mut scratch);
@@ -94,7 +108,7 @@ pub fn run_hooked(
         });
     }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(opts.threads).build().map_err(RunError::threads)?;
-    mission(model, recorders, before_step, on_tick, |ugvs, ctx, out| {
+    mission(model, laws, recorders, before_step, on_tick, |ugvs, ctx, out| {
         pool.install(|| {
             ugvs.par_iter_mut()
                 .zip(out.par_iter_mut())
@@ -140,11 +154,12 @@ fn ugv_control(a: &mut Agent, i: usize, ctx: &TickCtx, s: &mut Scratch) -> V2 {
         },
     }
     let obs = Observation { tick: frame.tick, frame_phase: frame.phase, me, around: &s.around };
-    a.step(&obs, a.needs_globals().then_some(ctx.globals), ctx.goals.points[i])
+    a.step(&obs, a.needs_globals().then_some(ctx.globals), &ctx.goals.points)
 }
 
 fn mission(
     model: &Model,
+    laws: &Registry,
     recorders: &mut [&mut dyn Recorder],
     mut before_step: impl BeforeStep,
     mut on_tick: impl FnMut(&mut World) -> bool,
@@ -154,8 +169,9 @@ fn mission(
     let mut world = World::new(model, &init);
     let mut coordinator = Coordinator::new(model);
     let shared = Arc::new(model.clone());
-    let mut ugvs: Vec<Agent> = (0..model.n_ugv()).map(|i| Agent::new(&shared, AgentId::ugv(i))).collect();
-    let mut uavs: Vec<Agent> = (0..model.n_uav()).map(|i| Agent::new(&shared, AgentId::uav(i))).collect();
+    let agent = |id| Agent::with_laws(&shared, id, laws);
+    let mut ugvs: Vec<Agent> = (0..model.n_ugv()).map(|i| agent(AgentId::ugv(i))).collect::<Result<_, _>>()?;
+    let mut uavs: Vec<Agent> = (0..model.n_uav()).map(|i| agent(AgentId::uav(i))).collect::<Result<_, _>>()?;
     let goals = coordinator.assign(&world.frame())?.clone();
     world.set_goals(&goals);
     let mut controls = Controls::zeros(model.n_ugv(), model.n_uav());
@@ -181,7 +197,7 @@ fn mission(
         around.extend(frame.uavs.iter().copied().enumerate());
         for (i, a) in uavs.iter_mut().enumerate() {
             let obs = Observation { tick: frame.tick, frame_phase: frame.phase, me: frame.uavs[i], around: &around };
-            controls.uav[i] = a.step(&obs, a.needs_globals().then_some(&globals), V2::zeros());
+            controls.uav[i] = a.step(&obs, a.needs_globals().then_some(&globals), &[]);
         }
         if !before_step(frame.tick, &mut world, &mut controls)? {
             return Ok(world);

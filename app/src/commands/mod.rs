@@ -6,6 +6,7 @@ pub mod files;
 pub mod run;
 pub mod sweep;
 
+use cordon_agent::laws::Registry;
 use cordon_bus::args::load_model;
 use cordon_bus::process::Exit;
 use cordon_core::model::Model;
@@ -16,7 +17,11 @@ pub fn model(path: &Path, seed: Option<u64>, mut set: Vec<String>) -> Result<Mod
     if let Some(s) = seed {
         set.push(format!("run.seed={s}"));
     }
-    load_model(path, &set).map_err(|e| Exit::Input(e.to_string()))
+    let mut m = load_model(path, &set).map_err(|e| Exit::Input(e.to_string()))?;
+    // the laws and their own keys: only the agent crate's registry knows them
+    let file = path.display().to_string();
+    Registry::builtin().resolve(&mut m.scenario, &file).map_err(|e| Exit::Input(e.to_string()))?;
+    Ok(m)
 }
 
 /// A progress bar on stderr when it is a terminal, hidden otherwise.

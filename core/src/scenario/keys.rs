@@ -44,6 +44,8 @@ pub mod defaults {
     pub const UAV_INIT_SPEED: f64 = 22.2;
     pub const TARGET_SPEED: f64 = 3.0;
     pub const TARGET_TURN_RATE: f64 = 0.3;
+    /// `ugv.controller` and `uav.controller`: the paper's laws.
+    pub const CONTROLLER: &str = "paper";
 }
 use defaults as d;
 
@@ -197,6 +199,9 @@ section! {
         assignment: AssignmentKind = (AssignmentKind::Hungarian) => any();
         /// Initial positions uniform in this disc, m.
         init_radius: f64 = (d::UGV_INIT_RADIUS) => range(open(0.0), closed(MAX_LEN));
+        /// The UGV control law, by its name in the agent crate's registry
+        /// (`cordon_agent::laws`; its own keys in `[ugv.<name>]`).
+        controller: String = (d::CONTROLLER.to_string()) => rule(|n: &String| law_name(n));
     }
 }
 
@@ -261,6 +266,9 @@ section! {
         init_y: [f64; 2] = (d::UAV_INIT_Y) => interval(MAX_LEN);
         /// Largest absolute initial velocity component, m/s.
         init_speed: f64 = (d::UAV_INIT_SPEED) => range(closed(0.0), closed(1e4));
+        /// The UAV guidance law, by its name in the agent crate's registry
+        /// (`cordon_agent::laws`; its own keys in `[uav.<name>]`).
+        controller: String = (d::CONTROLLER.to_string()) => rule(|n: &String| law_name(n));
     }
 }
 
@@ -292,6 +300,20 @@ section! {
         drop_prob: f64 = (0.0) => range(closed(0.0), closed(1.0));
         /// No neighbour farther than this is seen, m; inf = unlimited.
         range: f64 = (f64::INFINITY) => check::range(open(0.0), closed(f64::INFINITY));
+    }
+}
+
+/// A law's name as a scenario may spell it (`ugv.controller`, `[ugv.<name>]`): 1-40
+/// characters of `[a-z0-9_-]`. Whether a law of that name exists is the registry's
+/// check (`cordon_agent::laws::Registry::resolve`), which core cannot see.
+pub fn law_name(n: &str) -> Result<(), String> {
+    if !n.is_empty()
+        && n.len() <= 40
+        && n.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || "_-".contains(c))
+    {
+        Ok(())
+    } else {
+        Err(format!("{n:?}: a controller name is 1-40 characters of [a-z0-9_-]"))
     }
 }
 

@@ -3,22 +3,32 @@
 //!
 //! Every key is declared once, in [`keys`]; the checks that need several keys or the
 //! derived layout are in [`cross`] (scenarios that cannot succeed by construction).
+//! A control law's own keys (`[ugv.<law>]`, `[uav.<law>]`) are kept as written in
+//! [`Scenario::laws`] and checked by the law registry of the agent crate, which declares
+//! them (README "Write your own controller").
 //! Errors name the file, the key and the allowed range, on one line
 //! (`file: key: message`); nothing here panics on user input, and nothing derived from
 //! input is allocated before its size is checked.
 
-mod check;
+pub mod check;
 mod cross;
 pub mod keys;
 
 pub use keys::{
-    all_keys, defaults, Area, AssignmentKind, Comm, Layout, Nav, RawScenario, Run, Start, TargetSpec, Uav, Ugv,
-    MAX_LEN, MAX_UAVS, MAX_UGVS,
+    all_keys, defaults, law_name, Area, AssignmentKind, Comm, Layout, Nav, RawScenario, Run, Start, TargetSpec, Uav,
+    Ugv, MAX_LEN, MAX_UAVS, MAX_UGVS,
 };
 
 use crate::partition::{Layout as PartitionLayout, Partition, PartitionError};
 use check::Check;
 use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// The sections whose sub-tables are a control law's own keys (`[ugv.dnf]`).
+pub const LAW_SECTIONS: [&str; 2] = [Ugv::SECTION, Uav::SECTION];
+
+/// A law's own keys as written, by `"section.law"` (`"ugv.dnf"`), in name order.
+pub type LawTables = BTreeMap<String, toml::Table>;
 
 /// A scenario error: `file: key: message`.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -47,6 +57,10 @@ pub struct Scenario {
     pub uav: Uav,
     pub target: TargetSpec,
     pub comm: Comm,
+    /// The laws' own keys (`[ugv.<law>]`, `[uav.<law>]`); checked, and their defaults
+    /// filled in, by the agent crate's law registry. `to_toml` writes them after the rest.
+    #[serde(skip)]
+    pub laws: LawTables,
 }
 
 /// Where errors point: the file being read.
@@ -89,6 +103,7 @@ pub fn parse(src: &str, file: &str, stem: &str, overrides: &[String]) -> Result<
             message: m,
         })?;
     }
+    let laws = take_law_tables(&mut table).map_err(|(key, m)| ctx.err(&key, m))?;
     let raw: RawScenario = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
         let path = e.path().to_string();
         let mut inner = e.into_inner().to_string().replace('\n', " ");
@@ -100,7 +115,29 @@ pub fn parse(src: &str, file: &str, stem: &str, overrides: &[String]) -> Result<
         let key = if path == "." { String::new() } else { path };
         ctx.err(&key, inner)
     })?;
-    resolve(&raw, file, stem)
+    let mut s = resolve(&raw, file, stem)?;
+    s.laws = laws;
+    Ok(s)
+}
+
+/// Moves every sub-table of the [`LAW_SECTIONS`] (`[ugv.dnf]`) out of `table`: a law's
+/// keys, which only the registry knows. Errors: `(key, message)`.
+fn take_law_tables(table: &mut toml::Table) -> Result<LawTables, (String, String)> {
+    let mut laws = LawTables::new();
+    for (sec, keys) in [(Ugv::SECTION, Ugv::KEYS), (Uav::SECTION, Uav::KEYS)] {
+        let Some(toml::Value::Table(t)) = table.get_mut(sec) else { continue };
+        // a table given to a declared key is that key's type error, not a law
+        let is_law = |k: &String, v: &toml::Value| v.is_table() && !keys.contains(&k.as_str());
+        let names: Vec<String> = t.iter().filter(|(k, v)| is_law(k, v)).map(|(k, _)| k.clone()).collect();
+        for name in names {
+            let key = format!("{sec}.{name}");
+            law_name(&name).map_err(|m| (key.clone(), m))?;
+            if let Some(toml::Value::Table(keys)) = t.remove(&name) {
+                laws.insert(key, keys);
+            }
+        }
+    }
+    Ok(laws)
 }
 
 fn line_col(src: &str, byte: usize) -> (usize, usize) {
@@ -114,13 +151,24 @@ fn apply_override(table: &mut toml::Table, o: &str) -> Result<(), String> {
     let (key, value) = o.split_once('=').ok_or("expected section.key=value")?;
     let key = key.trim();
     let (section, field) = key.split_once('.').ok_or("the key must be section.key")?;
-    if section.is_empty() || field.is_empty() || field.contains('.') {
-        return Err("the key must be section.key".into());
+    // a law's own key: section.law.key (`ugv.dnf.gain`)
+    let (law, field) = match field.split_once('.') {
+        Some((law, f)) if LAW_SECTIONS.contains(&section) => (Some(law), f),
+        _ => (None, field),
+    };
+    if section.is_empty() || field.is_empty() || field.contains('.') || law.is_some_and(str::is_empty) {
+        return Err("the key must be section.key (or section.law.key for a law's own key)".into());
     }
     let value = value.trim();
     let parsed = format!("v = {value}").parse::<toml::Table>().ok().and_then(|mut t| t.remove("v"));
     let v = parsed.unwrap_or_else(|| toml::Value::String(value.to_string()));
-    let sec = table.entry(section.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    let mut sec = table.entry(section.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    if let Some(law) = law {
+        sec = match sec {
+            toml::Value::Table(t) => t.entry(law.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new())),
+            _ => return Err(format!("`{section}` is not a section")),
+        };
+    }
     match sec {
         toml::Value::Table(t) => {
             t.insert(field.to_string(), v);
@@ -139,7 +187,7 @@ pub fn resolve(raw: &RawScenario, file: &str, stem: &str) -> Result<Scenario, Sc
     let uav = Uav::resolve(&raw.uav, &c, area.column_width)?;
     let target = TargetSpec::resolve(&raw.target, &c)?;
     let comm = Comm::resolve(&raw.comm, &c)?;
-    let mut s = Scenario { run, area, ugv, uav, target, comm };
+    let mut s = Scenario { run, area, ugv, uav, target, comm, laws: LawTables::new() };
     cross::check(&mut s, &c)?;
     Ok(s)
 }
@@ -176,8 +224,15 @@ impl Scenario {
     }
 
     /// The complete effective scenario as TOML (the `resolved.toml`): every key.
+    /// The laws' own tables follow the rest as `[ugv.<law>]` (their names are bare keys,
+    /// [`law_name`]).
     pub fn to_toml(&self) -> String {
-        toml::to_string(self).unwrap_or_else(|e| format!("# serialisation failed: {e}\n"))
+        let mut out = toml::to_string(self).unwrap_or_else(|e| format!("# serialisation failed: {e}\n"));
+        for (key, t) in &self.laws {
+            let body = toml::to_string(t).unwrap_or_else(|e| format!("# serialisation failed: {e}\n"));
+            out.push_str(&format!("\n[{key}]\n{body}"));
+        }
+        out
     }
 }
 

@@ -66,3 +66,28 @@ fn errors_name_file_and_key() {
     assert!(e.message.contains("line 1"), "{e}");
     assert!(!e.to_string().contains('\n'));
 }
+
+/// A law's own keys (`[ugv.<law>]`) are kept as written, set with `--set
+/// ugv.<law>.key=v`, and written back after the rest by `to_toml`.
+#[test]
+fn law_tables_are_kept_overridden_and_round_trip() {
+    let src = format!("{PAPER}controller = \"dnf\"\n[ugv.dnf]\ngain = 1.0\n");
+    let s = parse(&src, "p.toml", "p", &["ugv.dnf.k=8".into(), "uav.mine.x=2".into()]).unwrap();
+    assert_eq!(s.uav.controller, "dnf");
+    assert_eq!(s.ugv.controller, "paper");
+    let dnf = &s.laws["ugv.dnf"];
+    assert_eq!(dnf.get("gain"), Some(&toml::Value::Float(1.0)));
+    assert_eq!(dnf.get("k"), Some(&toml::Value::Integer(8)));
+    assert!(s.laws.contains_key("uav.mine"));
+    let again = parse(&s.to_toml(), "r.toml", "p", &[]).unwrap();
+    assert_eq!(again, s);
+    // no law table: the resolved form ends with the declared sections
+    assert!(!parse(PAPER, "p.toml", "p", &[]).unwrap().to_toml().contains("[ugv."));
+    let e = err(&format!("{PAPER}[ugv.\"Bad Name\"]\nx = 1\n"));
+    assert_eq!(e.key, "ugv.Bad Name", "{e}");
+    let e = err(&PAPER.replace("count = 38", "count = 38\ncontroller = \"\""));
+    assert_eq!(e.key, "ugv.controller", "{e}");
+    // a table given to a declared key is that key's error, not a law
+    let e = err(&PAPER.replace("count = 38", "count = 38\nk = { a = 1 }"));
+    assert_eq!(e.key, "ugv.k", "{e}");
+}

@@ -1,0 +1,117 @@
+//! `paper`: the paper's laws (DESIGN 2.2, 2.3), in the mode `comm.nav` names.
+//!
+//! - UGV: u_i = sat_vmax(-K_g L grad_i phi_g) with the coordinator's global (gamma, B)
+//!   of the tick in `comm.nav = "central"`, the agent's own (gamma_i, B_i) in `"local"`.
+//! - UAV: the flocking law w_i of section III-D with the coordinator's (gamma_a, B_a)
+//!   and phase of the tick in central mode, its own terms and frame(t)'s phase in local.
+
+use std::borrow::Cow;
+use std::sync::Arc;
+
+use cordon_core::flocking::{guidance, uav_accel, Formation};
+use cordon_core::model::Model;
+use cordon_core::navigation::{neighbour_terms, ugv_velocity, NavMode, NavTerms};
+use cordon_core::switching::mean;
+use cordon_core::V2;
+
+use super::{Law, LawCtx, Spec, UavInput, UavLaw, UgvInput, UgvLaw};
+
+pub const LAWS: &[Law] = &[
+    Law::Ugv(Spec { name: "paper", keys: &[], make: |c| Box::new(PaperUgv::new(c.model, c.model.nav_mode)) }),
+    Law::Uav(Spec { name: "paper", keys: &[], make: |c| Box::new(PaperUav::new(c.model, c.model.nav_mode)) }),
+];
+
+/// The paper's UGV law in one `NavMode`.
+#[derive(Debug, Clone)]
+pub struct PaperUgv {
+    mode: NavMode,
+    model: Arc<Model>,
+}
+
+impl PaperUgv {
+    pub fn new(model: &Arc<Model>, mode: NavMode) -> Self {
+        PaperUgv { mode, model: Arc::clone(model) }
+    }
+}
+
+impl UgvLaw for PaperUgv {
+    fn needs_globals(&self) -> bool {
+        self.mode == NavMode::Central
+    }
+
+    fn velocity(&mut self, x: &UgvInput) -> V2 {
+        let m = &self.model;
+        let others = x.seen.iter().map(|s| (s.id, s.vehicle.pos));
+        let nb = neighbour_terms(x.id, x.me.pos, others, &m.ugv_nav.shell, m.ugv_nav.length_unit);
+        let global = match (self.mode, x.globals) {
+            (NavMode::Central, Some(g)) => Some(NavTerms { gamma: g.gamma, log_beta: g.log_beta, breaches: 0 }),
+            _ => None,
+        };
+        ugv_velocity(x.me.pos, x.goal, &nb, global.as_ref(), &m.ugv_nav, m.scenario.ugv.max_speed)
+    }
+}
+
+/// The paper's UAV law in one `NavMode`.
+#[derive(Debug, Clone)]
+pub struct PaperUav {
+    mode: NavMode,
+    model: Arc<Model>,
+}
+
+impl PaperUav {
+    pub fn new(model: &Arc<Model>, mode: NavMode) -> Self {
+        PaperUav { mode, model: Arc::clone(model) }
+    }
+}
+
+impl UavLaw for PaperUav {
+    fn needs_globals(&self) -> bool {
+        self.mode == NavMode::Central
+    }
+
+    fn accel(&mut self, x: &UavInput) -> V2 {
+        let m = &self.model;
+        let seen = x.seen;
+        let (phase, global) = match (self.mode, x.globals) {
+            (NavMode::Central, Some(g)) => {
+                (g.phase, Some(NavTerms { gamma: g.gamma_a, log_beta: g.log_beta_a, breaches: 0 }))
+            }
+            _ => (x.frame_phase, None),
+        };
+        if !phase.uavs_active() {
+            return V2::zeros();
+        }
+        let sweep = m.switching.sweep(phase).or(m.switching.columns.last());
+        let Some(sweep) = sweep else { return V2::zeros() };
+        // Every UAV by its number; the ones not seen drop out of the terms.
+        let n = m.n_uav();
+        let mut pos = vec![x.me.pos; n];
+        let mut vel = vec![x.me.vel; n];
+        let mut visible = vec![false; n];
+        for s in seen.iter().filter(|s| s.id < n) {
+            (pos[s.id], vel[s.id], visible[s.id]) = (s.vehicle.pos, s.vehicle.vel, true);
+        }
+        let mean_x = mean(seen.iter().map(|s| s.vehicle.pos)).x;
+        let l = guidance(sweep.centre_x, sweep.direction, mean_x, &m.uav);
+        let lu = m.uav.nav.length_unit;
+        let nb = neighbour_terms(x.id, x.me.pos, seen.iter().map(|s| (s.id, s.vehicle.pos)), &m.uav.nav.shell, lu);
+        // Formation edges to vehicles this agent cannot see drop out of its terms.
+        let formation = if visible.iter().all(|v| *v) {
+            Cow::Borrowed(&m.formation)
+        } else {
+            let edges = m.formation.edges.iter().copied().filter(|&(a, b, _)| visible[a] && visible[b]).collect();
+            Cow::Owned(Formation { edges })
+        };
+        uav_accel(x.id, &pos, &vel, &formation, &nb, global.as_ref(), l, &m.uav)
+    }
+}
+
+/// Builds the paper laws in local mode (the `local` law).
+pub(super) fn local_ugv(c: &LawCtx) -> Box<dyn UgvLaw> {
+    Box::new(PaperUgv::new(c.model, NavMode::Local))
+}
+
+/// Builds the paper UAV law in local mode (the `local` law).
+pub(super) fn local_uav(c: &LawCtx) -> Box<dyn UavLaw> {
+    Box::new(PaperUav::new(c.model, NavMode::Local))
+}
