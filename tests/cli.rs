@@ -35,6 +35,9 @@ fn errors_name_the_key() {
         ("strip_too_narrow.toml", "uav.footprint_width"),
         ("protected_ge_sensing.toml", "ugv.protected_radius"),
         ("dt_out_of_range.toml", "run.dt"),
+        ("unknown_controller.toml", "ugv.controller"),
+        ("dnf_gain_out_of_range.toml", "ugv.dnf.gain"),
+        ("uav_law_table_unknown.toml", "uav.dnf"),
     ] {
         let out = cordon(&["check", &format!("tests/bad/{file}")]);
         let err = String::from_utf8_lossy(&out.stderr);
