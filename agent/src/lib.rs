@@ -122,15 +122,18 @@ mod tests {
     const CELLS: &str =
         "[area]\nlayout = \"cells\"\ncells = 4\ncolumn_width = 600.0\n[ugv]\ncount = 40\n[uav]\ncount = 4\n";
 
-    /// A UGV agent given the vehicles within its radius from [`within`] (all agents at
-    /// once) computes the same bits as one given an index query's superset
+    /// A UGV agent (paper and dnf laws) given the vehicles within its radius from
+    /// [`within`] (all agents at once) computes the same bits as one given an index query's superset
     /// ([`Grid::near`]), tick after tick, with perfect perception and with a delay and
     /// drops (whose history holds what the agent was given): dense random fleets, UGVs
     /// exactly on cell edges and exactly the radius apart.
     #[test]
     fn within_lists_give_the_controls_of_the_index_query() {
-        for comm in [vec![], vec!["comm.delay_ticks=2".to_string(), "comm.drop_prob=0.3".to_string()]] {
-            let s = parse(CELLS, "c.toml", "c", &comm).unwrap();
+        let knobs = [vec![], vec!["comm.delay_ticks=2".to_string(), "comm.drop_prob=0.3".to_string()]];
+        let laws = ["ugv.controller=\"paper\"", "ugv.controller=\"dnf\""];
+        for (comm, law) in knobs.iter().flat_map(|k| laws.iter().map(move |l| (k, l))) {
+            let set: Vec<String> = comm.iter().cloned().chain([law.to_string()]).collect();
+            let s = parse(CELLS, "c.toml", "c", &set).unwrap();
             let m = Arc::new(Model::new(&s).unwrap());
             let n = m.n_ugv();
             let agents = || (0..n).map(|i| Agent::new(&m, AgentId::ugv(i))).collect::<Result<Vec<Agent>, _>>();
