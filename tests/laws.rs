@@ -68,6 +68,19 @@ fn dnf_in_process_equals_dnf_across_processes_and_its_replay() {
     assert_ne!(fs::read(a.join("agents.csv")).ok(), fs::read(p.join("agents.csv")).ok());
 }
 
+/// dnf under every comm knob at once (stale, dropped and range-limited neighbours, and
+/// their goals from the goal set): the same bytes in process and across processes.
+#[test]
+fn dnf_under_the_comm_knobs_is_the_same_across_processes() {
+    let _g = serial();
+    let a = tmpdir("dnf-knobs-in");
+    let b = tmpdir("dnf-knobs-multi");
+    let set = ["ugv.controller=\"dnf\"", "comm.delay_ticks=5", "comm.drop_prob=0.3", "comm.range=400.0"];
+    run(&a, true, &set);
+    run(&b, false, &set);
+    same_bytes(&a, &b, &["agents.csv", "mission.csv", "run.bin"]);
+}
+
 /// A law written outside the agent crate: straight at its goal at `[ugv.straight]
 /// speed` m/s, blind to every neighbour.
 #[derive(Debug)]
