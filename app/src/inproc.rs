@@ -43,8 +43,9 @@ use cordon_world::{Controls, World};
 /// How the in-process runner runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Options {
-    /// Threads for the agents' steps; 1: all on the calling thread (what `cordon sweep`
-    /// uses, one mission per core).
+    /// Threads for the agents' steps and the neighbour search (the coordinator's and the
+    /// agents' lists); 1: all on the calling thread (what `cordon sweep` uses, one
+    /// mission per core).
     pub threads: usize,
 }
 

@@ -33,8 +33,8 @@ pub struct RunArgs {
     /// Run world, coordinator and agents in this one process.
     #[arg(long)]
     pub inproc: bool,
-    /// With --inproc: threads for the agents' steps (0: every core). The results are
-    /// the same bits on any number of threads.
+    /// With --inproc: threads for the agents' steps and the neighbour search (0: every
+    /// core). The results are the same bits on any number of threads.
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
     /// Multi-process wake-up strategy: futex (fast) or events (iceoryx2 events, naive).
