@@ -33,5 +33,6 @@ pub mod scenario;
 pub mod sensing;
 pub mod switching;
 pub mod target;
+pub mod testing;
 
 pub use geometry::V2;

@@ -198,6 +198,7 @@ pub fn ugv_velocity(
 mod tests {
     use super::*;
     use crate::rng::{Rng, Stream};
+    use crate::testing::admissible;
 
     fn params() -> NavParams {
         NavParams { length_unit: 100.0, shell: Shell::new(200.0, 100.0, 100.0), k: 4.0, gain: 0.5 }
@@ -217,25 +218,13 @@ mod tests {
         grad_phi(t.gamma, t.log_beta, (pos[i] - goals[i]) / p.length_unit * 2.0, nb.grad_log_beta, p.k)
     }
 
-    /// A cluster of n vehicles, every pair farther apart than 1.15 R, several closer than eps.
-    fn admissible(rng: &mut Rng, n: usize, box_m: f64) -> Vec<V2> {
-        let mut v: Vec<V2> = Vec::new();
-        while v.len() < n {
-            let c = V2::new(rng.range(-box_m, box_m), rng.range(-box_m, box_m));
-            if v.iter().all(|q| (q - c).norm() > 115.0) {
-                v.push(c);
-            }
-        }
-        v
-    }
-
     #[test]
     fn gradient_matches_central_finite_differences() {
         let p = params();
         let mut rng = Rng::new(42, Stream::Target, 0);
         let mut checked_near = 0;
         for _ in 0..30 {
-            let pos = admissible(&mut rng, 6, 180.0);
+            let pos = admissible(&mut rng, 6, 180.0, 115.0); // 1.15 R
             let goals: Vec<V2> = (0..6).map(|_| V2::new(rng.range(-300.0, 300.0), rng.range(-300.0, 300.0))).collect();
             for i in 0..pos.len() {
                 let an = analytic_grad(i, &pos, &goals, &p);

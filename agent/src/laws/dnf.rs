@@ -111,6 +111,7 @@ pub fn gradient(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use cordon_core::testing::admissible;
     use cordon_core::collision::Shell;
     use cordon_core::navigation::phi;
     use cordon_core::rng::{Rng, Stream};
@@ -141,25 +142,13 @@ mod tests {
         phi(gamma, b, p.k)
     }
 
-    /// n UGVs, every pair farther apart than 1.15 R, several closer than eps.
-    fn admissible(rng: &mut Rng, n: usize, box_m: f64) -> Vec<V2> {
-        let mut v: Vec<V2> = Vec::new();
-        while v.len() < n {
-            let c = V2::new(rng.range(-box_m, box_m), rng.range(-box_m, box_m));
-            if v.iter().all(|q| (q - c).norm() > 115.0) {
-                v.push(c);
-            }
-        }
-        v
-    }
-
     #[test]
     fn gradient_matches_central_finite_differences() {
         let p = params();
         let mut rng = Rng::new(7, Stream::Target, 0);
         let mut weighted = 0;
         for _ in 0..40 {
-            let pos = admissible(&mut rng, 6, 180.0);
+            let pos = admissible(&mut rng, 6, 180.0, 115.0); // 1.15 R
             let goals: Vec<V2> = (0..6).map(|_| V2::new(rng.range(-300.0, 300.0), rng.range(-300.0, 300.0))).collect();
             let all = seen(&pos);
             for i in 0..pos.len() {
