@@ -26,7 +26,8 @@ pub struct LaunchOpts {
     pub out: PathBuf,
     pub run_id: String,
     pub strategy: WakeStrategy,
-    /// Grace period between the world's exit and SIGTERM to the rest.
+    /// Grace period between the world's exit and SIGTERM to the rest, for up to 200
+    /// processes (`cordon_bus::deadlines::grace_for` adds to it with the run's size).
     pub grace: Duration,
     /// Fault tests: agents started with `--fault MODE[:ARG]` (agent/src/faults.rs).
     pub faults: Vec<(AgentId, String)>,
@@ -138,7 +139,7 @@ pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, LaunchError> {
         Ok(()) => wait_world(&mut procs),
     };
     // The rest: grace, SIGTERM, SIGKILL, reap.
-    stop_all(&mut procs, pgid, opts.grace);
+    stop_all(&mut procs, pgid, cordon_bus::deadlines::grace_for(opts.grace, n));
     let _ = remove_run(&run);
     let (status, deaths) = result?;
     if stop_requested() {

@@ -28,18 +28,17 @@ pub struct Deadlines {
     pub auction_round: Duration,
     /// How long the launcher lets the processes leave after the world's exit before it
     /// sends SIGTERM (then SIGKILL after a second more), for a run of up to 200
-    /// processes; [`Deadlines::grace_for`] adds to it with the fleet.
+    /// processes; [`grace_for`] adds to it with the fleet.
     pub grace: Duration,
 }
 
-impl Deadlines {
-    /// The grace for a run of `processes` processes: each leaving process removes its
-    /// iceoryx2 files, and iceoryx2 lists /dev/shm for every removal, so leaving takes
-    /// longer the more processes there are; a process killed in the middle of it leaves
-    /// its files for the launcher's cleanup, which costs the same again per file.
-    pub fn grace_for(&self, processes: usize) -> Duration {
-        self.grace + Duration::from_millis(5) * processes.saturating_sub(200) as u32
-    }
+/// The grace after the world's exit for a run of `processes` processes, from the base
+/// grace of up to 200: each leaving process removes its iceoryx2 files, and iceoryx2 lists
+/// /dev/shm for every removal, so leaving takes longer the more processes there are; a
+/// process killed in the middle of it leaves its files for the launcher's cleanup, which
+/// costs the same again per file (docs/benchmarks.md section 5, 2,970 processes).
+pub fn grace_for(base: Duration, processes: usize) -> Duration {
+    base + Duration::from_millis(5) * processes.saturating_sub(200) as u32
 }
 
 impl Default for Deadlines {

@@ -137,7 +137,7 @@ pub fn run_multiprocess(model: &Model, dir: &Path, a: &RunArgs) -> Result<(), Ex
         out: dir.to_path_buf(),
         run_id: a.run_id.clone().unwrap_or_else(|| launch::default_run_id(model)),
         strategy,
-        grace: cordon_bus::Deadlines::default().grace_for(model.fleet().len() + 2),
+        grace: cordon_bus::Deadlines::default().grace,
         faults: faults.iter().filter_map(|z| parse_fault(z)).collect(),
         world_args,
     };
