@@ -12,18 +12,19 @@ pub mod laws;
 pub mod node;
 pub mod perception;
 
-use cordon_core::frame::{AgentId, Globals, Kind, Vehicle};
+use cordon_core::agreement::{Agreement, UgvView};
+use cordon_core::frame::{AgentId, Answer, Globals, Kind, Msg, Vehicle, LAW_WORDS, WORD_NOT_YET, WORD_PHI};
 use cordon_core::model::Model;
 use cordon_core::scenario::ScenarioError;
 use cordon_core::switching::Phase;
 use cordon_core::V2;
 
 use laws::{Registry, UavInput, UavLaw, UgvInput, UgvLaw};
-use perception::Perception;
+use perception::{Messages, Perception};
 use std::sync::Arc;
 
 /// What an agent is given on one tick.
-#[derive(Debug, Clone, Copy)]
+#[derive(Clone, Copy)]
 pub struct Observation<'a> {
     pub tick: u64,
     /// frame(t)'s phase: the coordinator's decision of the previous tick.
@@ -34,6 +35,12 @@ pub struct Observation<'a> {
     /// at least every one within [`Agent::radius`] (UAVs: all of them); it may include
     /// the agent itself and vehicles farther away.
     pub around: &'a [(usize, Vehicle)],
+    /// The messages of the vehicles of its kind relayed with this frame (what they
+    /// sent with their controls of the previous tick), by number within the kind;
+    /// None when the run relays none (`Model::messages`).
+    pub msgs: Messages<'a>,
+    /// The generation of the goal set in force (UGVs; 0 for UAVs).
+    pub goal_generation: u32,
 }
 
 /// One vehicle's law.
@@ -53,6 +60,15 @@ pub struct Agent {
     model: Arc<Model>,
     perception: Perception,
     law: Control,
+    /// Its side of the decentralised decisions (`run.decentralised`).
+    agreement: Option<Agreement>,
+    /// The goal generation of the assignment (the first it was given).
+    assigned: Option<u32>,
+    /// The newest goal generation it was given.
+    generation: u32,
+    /// Samples from the coordinator it was handed after the assignment (globals, newer
+    /// goal sets).
+    central: u32,
 }
 
 impl Agent {
@@ -70,7 +86,39 @@ impl Agent {
             Kind::Ugv => Control::Ugv(laws.ugv(model)?),
             Kind::Uav => Control::Uav(laws.uav(model)?),
         };
-        Ok(Agent { kind: agent.kind, id: agent.index, model: Arc::clone(model), perception, law })
+        let s = &model.scenario;
+        let agreement = s.run.decentralised.then(Agreement::default);
+        let a = Agent {
+            kind: agent.kind,
+            id: agent.index,
+            model: Arc::clone(model),
+            perception,
+            law,
+            agreement,
+            assigned: None,
+            generation: 0,
+            central: 0,
+        };
+        if s.run.decentralised && a.needs_globals() {
+            let key = format!("{}.controller", agent.kind.name());
+            let name = match agent.kind {
+                Kind::Ugv => &s.ugv.controller,
+                Kind::Uav => &s.uav.controller,
+            };
+            return Err(ScenarioError {
+                file: s.run.name.clone(),
+                key: "run.decentralised".into(),
+                message: format!(
+                    "the {} law {name:?} ({key}) needs the coordinator's globals (comm.nav = \"central\"); a decentralised run needs a law that does not: {}",
+                    agent.kind.name(),
+                    match agent.kind {
+                        Kind::Ugv => "\"dnf\", \"consensus\" or \"local\"",
+                        Kind::Uav => "\"local\"",
+                    }
+                ),
+            });
+        }
+        Ok(a)
     }
 
     /// Whether this agent needs the coordinator's globals of the tick before it can
@@ -87,27 +135,98 @@ impl Agent {
     pub fn radius(&self) -> Option<f64> {
         let s = &self.model.scenario;
         match self.kind {
-            Kind::Ugv => Some(self.perception.radius(s.ugv.sensing_zone, s.ugv.max_speed, s.run.dt)),
+            // with messages, everyone within comm.range (their radios' reach), not only
+            // those within the sensing zone
+            Kind::Ugv => {
+                let reach = if self.model.messages() { f64::INFINITY } else { s.ugv.sensing_zone };
+                Some(self.perception.radius(reach, s.ugv.max_speed, s.run.dt))
+            }
             Kind::Uav => None,
         }
     }
 
     /// The control of tick `obs.tick`: a velocity [m/s] for a UGV, an acceleration
-    /// [m/s^2] for a UAV. `globals` must be of the same tick when `needs_globals()`;
+    /// [m/s^2] for a UAV, and the rest of its answer (its message, the phase it
+    /// announces). `globals` must be of the same tick when `needs_globals()`;
     /// `goals` is every UGV's goal by number, the goal set in force (empty for UAVs).
-    pub fn step(&mut self, obs: &Observation, globals: Option<&Globals>, goals: &[V2]) -> V2 {
-        let seen = self.perception.perceive(obs.tick, obs.me, self.id, obs.around);
+    pub fn step(&mut self, obs: &Observation, globals: Option<&Globals>, goals: &[V2]) -> (V2, Answer) {
+        let msgs = if self.model.messages() { obs.msgs } else { None };
+        let seen = self.perception.perceive(obs.tick, obs.me, self.id, obs.around, msgs);
+        self.count_central(obs.tick, globals.is_some(), obs.goal_generation);
+        let heard = seen.iter().filter(|s| s.msg.is_some()).count() as u32;
         let (tick, id, me) = (obs.tick, self.id, obs.me);
-        match &mut self.law {
+        let mut answer = Answer { msg: None, announce: obs.frame_phase, heard, central: self.central };
+        let (u, words, phi) = match &mut self.law {
             Control::Ugv(law) => {
                 // a UGV without a goal in the set holds still (the process checks first)
-                let Some(&goal) = goals.get(id).filter(|_| me.alive) else { return V2::zeros() };
-                law.velocity(&UgvInput { tick, id, me, goal, goals, seen: &seen, globals })
+                let Some(&goal) = goals.get(id).filter(|_| me.alive) else { return (V2::zeros(), answer) };
+                let u = law.velocity(&UgvInput { tick, id, me, goal, goals, seen: &seen, globals });
+                if let (Some(a), Some(rule)) = (self.agreement.as_mut(), self.model.go_rule.as_ref()) {
+                    let view: Vec<(Option<usize>, bool, Option<f64>)> = seen
+                        .iter()
+                        .filter(|s| s.id != id)
+                        .map(|s| {
+                            let holds = goals.get(s.id).and_then(|g| rule.point_of(*g));
+                            (holds, s.vehicle.alive, s.msg.map(|m| m[WORD_NOT_YET]))
+                        })
+                        .collect();
+                    let v = UgvView {
+                        tick,
+                        me,
+                        goal,
+                        holds: rule.point_of(goal),
+                        seen: &view,
+                        frame_phase: obs.frame_phase,
+                    };
+                    answer.announce = a.ugv(rule, &v);
+                }
+                (u, law.message(), law.phi_estimate())
             }
             Control::Uav(law) => {
-                law.accel(&UavInput { tick, id, me, frame_phase: obs.frame_phase, seen: &seen, globals })
+                let phase = match self.agreement.as_mut() {
+                    Some(a) => a.uav(&self.model.switching, obs.frame_phase, seen.iter().map(|s| s.vehicle)),
+                    None => obs.frame_phase,
+                };
+                answer.announce = phase;
+                let w = law.accel(&UavInput { tick, id, me, frame_phase: phase, seen: &seen, globals });
+                (w, law.message(), None)
             }
+        };
+        if self.model.messages() {
+            answer.msg = Some(self.message(&words, phi));
         }
+        (u, answer)
+    }
+
+    /// Its message: the law's words, its estimate of phi_g, the go agreement's word.
+    fn message(&self, words: &[f64; LAW_WORDS], phi: Option<f64>) -> Msg {
+        let mut m = [0.0; cordon_core::frame::MSG_WORDS];
+        m[..LAW_WORDS].copy_from_slice(words);
+        m[WORD_PHI] = phi.unwrap_or(-1.0);
+        m[WORD_NOT_YET] = self.agreement.as_ref().map_or(0.0, |a| a.not_yet() as f64);
+        // the world drops a message with a non-finite word (and the control with it)
+        m
+    }
+
+    /// Counts what the coordinator sent it after the assignment (tick 0): every globals
+    /// sample of a later tick, and every goal set newer than the assignment's.
+    fn count_central(&mut self, tick: u64, globals: bool, generation: u32) {
+        if generation > 0 {
+            match self.assigned {
+                None => self.assigned = Some(generation),
+                Some(_) if generation != self.generation => self.central += 1,
+                Some(_) => {}
+            }
+            self.generation = generation;
+        }
+        if globals && tick > 0 {
+            self.central += 1;
+        }
+    }
+
+    /// Samples from the coordinator it was handed after the assignment, so far.
+    pub fn central_samples(&self) -> u32 {
+        self.central
     }
 }
 
@@ -166,10 +285,17 @@ mod tests {
                     grid.near(pos[i], r, &mut near);
                     let a: Vec<(usize, Vehicle)> = near.iter().map(|&j| (j, frame[j])).collect();
                     let b: Vec<(usize, Vehicle)> = lists.of(i).iter().map(|&j| (j, frame[j])).collect();
-                    let obs = |around| Observation { tick, frame_phase: Phase::Converge, me: frame[i], around };
+                    let obs = |around| Observation {
+                        tick,
+                        frame_phase: Phase::Converge,
+                        me: frame[i],
+                        around,
+                        msgs: None,
+                        goal_generation: 1,
+                    };
                     let goals = vec![V2::new(450.0, 450.0); n];
-                    let ua = by_index[i].step(&obs(&a), Some(&g), &goals);
-                    let ub = by_lists[i].step(&obs(&b), Some(&g), &goals);
+                    let ua = by_index[i].step(&obs(&a), Some(&g), &goals).0;
+                    let ub = by_lists[i].step(&obs(&b), Some(&g), &goals).0;
                     assert_eq!(
                         (ua.x.to_bits(), ua.y.to_bits()),
                         (ub.x.to_bits(), ub.y.to_bits()),

@@ -112,6 +112,7 @@ pub fn run(model: &Model, spec: &BusSpec, agent: AgentId, opts: &Options) -> Res
         } else {
             None
         };
+        let mut generation = 0;
         let points: &[V2] = if agent.kind == Kind::Ugv {
             // Take whatever newer goal set has arrived (a reassignment after a loss);
             // central: the globals name the generation in force, wait for it if need be.
@@ -130,6 +131,7 @@ pub fn run(model: &Model, spec: &BusSpec, agent: AgentId, opts: &Options) -> Res
             if g.points.get(agent.index).is_none() {
                 return Err(NodeError::NoGoal { agent, generation: g.generation });
             }
+            generation = g.generation;
             // every UGV's goal: the law may weigh its neighbours' (ugv.controller = "dnf")
             &g.points
         } else {
@@ -155,18 +157,34 @@ pub fn run(model: &Model, spec: &BusSpec, agent: AgentId, opts: &Options) -> Res
             }
         };
         hint = Some(own.pos);
-        let obs = Observation { tick, frame_phase: frame.phase(), me: own, around: &around };
-        let mut u = me.step(&obs, globals.as_ref(), points);
+        // the neighbours' messages relayed with this frame, read in place
+        let wire = port.messages(tick).map_err(bus)?;
+        let base = match agent.kind {
+            Kind::Ugv => 0,
+            Kind::Uav => model.n_ugv(),
+        };
+        let lookup = |j: usize| wire.and_then(|w| w.get(base + j)).and_then(cordon_bus::wire::msg_from_wire);
+        let msgs: crate::perception::Messages = if wire.is_some() { Some(&lookup) } else { None };
+        let obs = Observation {
+            tick,
+            frame_phase: frame.phase(),
+            me: own,
+            around: &around,
+            msgs,
+            goal_generation: generation,
+        };
+        let (mut u, answer) = me.step(&obs, globals.as_ref(), points);
         match opts.fault {
             Some(Fault::Nan(n)) if tick >= n => u = V2::new(f64::NAN, f64::NAN),
             Some(Fault::TooFast(n)) if tick >= n => u *= 1000.0,
             _ => {}
         }
-        port.publish_control(&Control { tick, agent, value: u }).map_err(bus)?;
+        port.publish_control(&Control { tick, agent, value: u, answer }).map_err(bus)?;
         if let Some(r) = rogue.as_mut() {
             let other = r.agent();
             // a second publisher speaking for another agent: the world must reject it
-            let _ = r.publish_control(&Control { tick, agent: other, value: V2::new(1e3, 1e3) });
+            let value = V2::new(1e3, 1e3);
+            let _ = r.publish_control(&Control { tick, agent: other, value, answer: Default::default() });
         }
         last = Some(tick);
     }

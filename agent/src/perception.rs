@@ -10,11 +10,15 @@
 //!   looked back at most [`LOOKBACK`] ticks (beyond that j is not seen);
 //! - range: j is seen only within `range` of the agent's own (exact) position.
 //!
+//! A neighbour's message (`comm.messages`) is part of its update: it is seen, dropped
+//! and delayed together with the state it came with (the message j sent with its
+//! control of tick t - 1, relayed with frame(t)).
+//!
 //! The agent keeps the vehicles around it of the last `d + LOOKBACK` ticks (only with
 //! a delay or drops): memory O(neighbours x (d + LOOKBACK)), work O(neighbours) a tick.
 //! The caller must pass every vehicle within [`Perception::radius`] of the agent.
 
-use cordon_core::frame::Vehicle;
+use cordon_core::frame::{Msg, Vehicle};
 use cordon_core::rng::{hashed_uniform, Stream};
 use cordon_core::scenario::Comm;
 use std::collections::VecDeque;
@@ -28,7 +32,14 @@ pub struct Seen {
     /// The vehicle's number within its kind.
     pub id: usize,
     pub vehicle: Vehicle,
+    /// Its message that came with this state (None: it sent none, or it is the agent
+    /// itself).
+    pub msg: Option<Msg>,
 }
+
+/// Where an agent looks up the messages of the vehicles around it, by number within
+/// its kind.
+pub type Messages<'a> = Option<&'a dyn Fn(usize) -> Option<Msg>>;
 
 /// The perception filter of one agent.
 #[derive(Debug, Clone)]
@@ -40,7 +51,7 @@ pub struct Perception {
     /// The agent's fleet number (the drop hash's key).
     me: u64,
     /// The vehicles around the agent on the latest ticks, newest last (ascending ids).
-    history: VecDeque<Vec<(usize, Vehicle)>>,
+    history: VecDeque<Vec<(usize, Vehicle, Option<Msg>)>>,
 }
 
 impl Perception {
@@ -70,26 +81,35 @@ impl Perception {
     }
 
     /// Perceive, on `tick`, the vehicles `around` the agent (its kind, ascending ids,
-    /// itself included or not) as the agent at `own` (exact position). Returns the ones
-    /// it sees, ascending ids.
-    pub fn perceive(&mut self, tick: u64, own: Vehicle, me: usize, around: &[(usize, Vehicle)]) -> Vec<Seen> {
+    /// itself included or not) as the agent at `own` (exact position), with their
+    /// messages from `msgs`. Returns the ones it sees, ascending ids.
+    pub fn perceive(
+        &mut self,
+        tick: u64,
+        own: Vehicle,
+        me: usize,
+        around: &[(usize, Vehicle)],
+        msgs: Messages,
+    ) -> Vec<Seen> {
         let visible = |v: &Vehicle| (v.pos - own.pos).norm() <= self.range;
+        let msg_of = |j: usize| if j == me { None } else { msgs.and_then(|m| m(j)) };
         if self.delay == 0 && self.drop_prob == 0.0 {
             return around
                 .iter()
                 .filter(|(j, v)| *j == me || visible(v))
-                .map(|&(id, vehicle)| Seen { id, vehicle: if id == me { own } else { vehicle } })
+                .map(|&(id, vehicle)| Seen { id, vehicle: if id == me { own } else { vehicle }, msg: msg_of(id) })
                 .collect();
         }
-        self.history.push_back(around.to_vec());
+        self.history.push_back(around.iter().map(|&(j, v)| (j, v, msg_of(j))).collect());
         while self.history.len() > self.delay + LOOKBACK + 1 {
             self.history.pop_front();
         }
         // history[newest - k] holds the vehicles around on tick - k
         let newest = self.history.len() - 1;
-        let at = |k: usize| -> Option<&Vec<(usize, Vehicle)>> { newest.checked_sub(k).map(|i| &self.history[i]) };
+        type Entry = (usize, Vehicle, Option<Msg>);
+        let at = |k: usize| -> Option<&Vec<Entry>> { newest.checked_sub(k).map(|i| &self.history[i]) };
         let lookup =
-            |list: &Vec<(usize, Vehicle)>, j: usize| list.binary_search_by_key(&j, |e| e.0).ok().map(|i| list[i].1);
+            |list: &Vec<Entry>, j: usize| list.binary_search_by_key(&j, |e| e.0).ok().map(|i| (list[i].1, list[i].2));
         let mut out = Vec::new();
         // candidates: every vehicle around on a tick whose state an update may carry
         let mut ids: Vec<usize> = self.history.iter().flat_map(|l| l.iter().map(|e| e.0)).collect();
@@ -97,7 +117,7 @@ impl Perception {
         ids.dedup();
         for j in ids {
             if j == me {
-                out.push(Seen { id: j, vehicle: own });
+                out.push(Seen { id: j, vehicle: own, msg: None });
                 continue;
             }
             // the newest tick whose update of j arrived, looking back at most LOOKBACK ticks
@@ -112,8 +132,8 @@ impl Perception {
             // kept tick early in the run)
             let Some(k) = received else { continue };
             let Some(list) = at((k + self.delay).min(newest)) else { continue };
-            if let Some(v) = lookup(list, j).filter(|v| visible(v)) {
-                out.push(Seen { id: j, vehicle: v });
+            if let Some((v, msg)) = lookup(list, j).filter(|(v, _)| visible(v)) {
+                out.push(Seen { id: j, vehicle: v, msg });
             }
         }
         out
@@ -127,7 +147,7 @@ mod tests {
     use cordon_core::V2;
 
     fn comm(delay: u32, drop: f64, range: f64) -> Comm {
-        Comm { nav: Nav::Central, delay_ticks: delay, drop_prob: drop, range }
+        Comm { nav: Nav::Central, delay_ticks: delay, drop_prob: drop, range, messages: false }
     }
 
     fn v(x: f64) -> Vehicle {
@@ -145,11 +165,12 @@ mod tests {
     #[test]
     fn delay_shows_old_positions_and_range_hides_far_ones() {
         let mut p = Perception::new(&comm(2, 0.0, f64::INFINITY), 1, 0);
-        let xs: Vec<Option<f64>> = (0..4).map(|t| seen_x(&p.perceive(t, v(0.0), 0, &around(t as f64 + 1.0)))).collect();
+        let xs: Vec<Option<f64>> =
+            (0..4).map(|t| seen_x(&p.perceive(t, v(0.0), 0, &around(t as f64 + 1.0), None))).collect();
         assert_eq!(xs, vec![Some(1.0), Some(1.0), Some(1.0), Some(2.0)]);
         let mut r = Perception::new(&comm(0, 0.0, 10.0), 1, 0);
-        assert!(seen_x(&r.perceive(0, v(0.0), 0, &around(5.0))).is_some());
-        assert!(seen_x(&r.perceive(1, v(0.0), 0, &around(15.0))).is_none());
+        assert!(seen_x(&r.perceive(0, v(0.0), 0, &around(5.0), None)).is_some());
+        assert!(seen_x(&r.perceive(1, v(0.0), 0, &around(15.0), None)).is_none());
         let perfect = Perception::new(&comm(0, 0.0, f64::INFINITY), 1, 0);
         assert!(perfect.is_perfect());
         assert_eq!(perfect.radius(200.0, 11.0, 0.05), 200.0);
@@ -166,7 +187,7 @@ mod tests {
                     if with_third {
                         a.push((2, v(-(t as f64))));
                     }
-                    seen_x(&p.perceive(t, v(0.0), 0, &a))
+                    seen_x(&p.perceive(t, v(0.0), 0, &a, None))
                 })
                 .collect::<Vec<Option<f64>>>()
         };

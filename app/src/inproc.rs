@@ -27,7 +27,7 @@ use std::sync::Arc;
 use cordon_agent::laws::Registry;
 use cordon_agent::{Agent, Observation};
 use cordon_coordinator::Coordinator;
-use cordon_core::frame::{AgentId, Frame, Globals, Goals, Vehicle};
+use cordon_core::frame::{AgentId, Answer, Frame, Globals, Goals, Msg, Vehicle};
 use cordon_core::grid::{within_on, NeighbourLists};
 use cordon_core::index::{ugv_index, Grid};
 use cordon_core::init::initial_state;
@@ -137,6 +137,9 @@ struct TickCtx<'a> {
     /// Every UGV's neighbours within the agents' common radius, built once a tick
     /// (`cordon_core::grid::within`, O(N)); None when the law has no radius.
     lists: Option<&'a NeighbourLists>,
+    /// The messages relayed with this frame, fleet order (UGVs first); None: the run
+    /// relays none.
+    msgs: Option<&'a [Option<Msg>]>,
 }
 
 /// One thread's buffers for building observations.
@@ -146,7 +149,7 @@ struct Scratch {
     around: Vec<(usize, Vehicle)>,
 }
 
-fn ugv_control(a: &mut Agent, i: usize, ctx: &TickCtx, s: &mut Scratch) -> V2 {
+fn ugv_control(a: &mut Agent, i: usize, ctx: &TickCtx, s: &mut Scratch) -> (V2, Answer) {
     let frame = ctx.frame;
     let me = frame.ugvs[i];
     s.around.clear();
@@ -162,7 +165,15 @@ fn ugv_control(a: &mut Agent, i: usize, ctx: &TickCtx, s: &mut Scratch) -> V2 {
             None => s.around.extend(frame.ugvs.iter().copied().enumerate()),
         },
     }
-    let obs = Observation { tick: frame.tick, frame_phase: frame.phase, me, around: &s.around };
+    let lookup = |j: usize| ctx.msgs.and_then(|m| m.get(j).copied().flatten());
+    let obs = Observation {
+        tick: frame.tick,
+        frame_phase: frame.phase,
+        me,
+        around: &s.around,
+        msgs: ctx.msgs.map(|_| &lookup as &dyn Fn(usize) -> Option<Msg>),
+        goal_generation: ctx.goals.generation,
+    };
     a.step(&obs, a.needs_globals().then_some(ctx.globals), &ctx.goals.points)
 }
 
@@ -211,36 +222,58 @@ fn mission(
         let goals = world.goals().clone();
         // the index only where no lists were built (an O(N log N) sort a tick saved)
         let grid = lists.is_none().then(|| ugv_index(model, &frame));
-        let ctx =
-            TickCtx { frame: &frame, globals: &globals, goals: &goals, grid: grid.as_ref(), lists: lists.as_ref() };
+        let relayed = model.messages().then(|| world.messages().to_vec());
+        let ctx = TickCtx {
+            frame: &frame,
+            globals: &globals,
+            goals: &goals,
+            grid: grid.as_ref(),
+            lists: lists.as_ref(),
+            msgs: relayed.as_deref(),
+        };
+        let n_ugv = model.n_ugv();
+        let (ugv_answers, uav_answers) = controls.answers.split_at_mut(n_ugv);
         match pool {
             Some(p) => p.install(|| {
                 ugvs.par_iter_mut()
                     .zip(controls.ugv.par_iter_mut())
+                    .zip(ugv_answers.par_iter_mut())
                     .enumerate()
-                    .for_each_init(Scratch::default, |s, (i, (a, u))| *u = ugv_control(a, i, &ctx, s))
+                    .for_each_init(Scratch::default, |s, (i, ((a, u), ans))| (*u, *ans) = ugv_control(a, i, &ctx, s))
             }),
             None => {
                 let mut scratch = Scratch::default();
-                for (i, (a, u)) in ugvs.iter_mut().zip(controls.ugv.iter_mut()).enumerate() {
-                    *u = ugv_control(a, i, &ctx, &mut scratch);
+                for (i, ((a, u), ans)) in
+                    ugvs.iter_mut().zip(controls.ugv.iter_mut()).zip(ugv_answers.iter_mut()).enumerate()
+                {
+                    (*u, *ans) = ugv_control(a, i, &ctx, &mut scratch);
                 }
             }
         }
         around.clear();
         around.extend(frame.uavs.iter().copied().enumerate());
+        let uav_msgs = relayed.as_deref().map(|m| &m[n_ugv..]);
+        let lookup = |j: usize| uav_msgs.and_then(|m| m.get(j).copied().flatten());
         for (i, a) in uavs.iter_mut().enumerate() {
-            let obs = Observation { tick: frame.tick, frame_phase: frame.phase, me: frame.uavs[i], around: &around };
-            controls.uav[i] = a.step(&obs, a.needs_globals().then_some(&globals), &[]);
+            let obs = Observation {
+                tick: frame.tick,
+                frame_phase: frame.phase,
+                me: frame.uavs[i],
+                around: &around,
+                msgs: uav_msgs.map(|_| &lookup as &dyn Fn(usize) -> Option<Msg>),
+                goal_generation: 0,
+            };
+            (controls.uav[i], uav_answers[i]) = a.step(&obs, a.needs_globals().then_some(&globals), &[]);
         }
         if !before_step(frame.tick, &mut world, &mut controls)? {
             return Ok(world);
         }
         let target = world.target_pos();
         let done = world.step(&globals, &controls);
+        let applied = world.applied().copied().unwrap_or(globals);
         let view = TickView {
             frame: &frame,
-            globals: &globals,
+            globals: &applied,
             goals: world.goals(),
             min_sep_m: world.metrics.current_min_sep_m,
             target,

@@ -83,7 +83,7 @@ pub fn replay(verifier: Verifier, model: &Model, recorders: &mut [&mut dyn Recor
                     Event::Lost { agent, why } => world.mark_lost(agent, &why),
                     Event::Rejected { agent, .. } => {
                         world.metrics.rejected_controls += 1;
-                        controls.set(agent, V2::zeros());
+                        controls.set(agent, V2::zeros(), Default::default());
                     }
                 }
             }

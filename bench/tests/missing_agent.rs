@@ -109,7 +109,11 @@ fn missing_agent(strategy: WakeStrategy) {
         assert!(waited >= Duration::from_millis(300), "returned early: {waited:?}");
         assert!(waited < Duration::from_secs(5), "hung: {waited:?}");
         for id in [0usize, 2, 3] {
-            assert_eq!(c.controls[id], Some([2.0 * (tick as f64 + id as f64), 0.0]), "tick {tick} id {id}");
+            assert_eq!(
+                c.controls[id].map(|c| c.value),
+                Some([2.0 * (tick as f64 + id as f64), 0.0]),
+                "tick {tick} id {id}"
+            );
         }
         assert_eq!(c.controls[1], None);
     }

@@ -17,6 +17,7 @@ use crate::futex::TickPage;
 use crate::goals::GoalsReader;
 use crate::lifecycle::Announcer;
 use crate::limits::EVENT_CONTROL;
+use crate::messages::MessagesReader;
 use crate::names::{Role, Topic};
 use crate::roster::RosterReader;
 use crate::services::{self, ControlPublisher, GlobalsSubscriber};
@@ -81,6 +82,8 @@ pub struct AgentPort {
     globals: Option<GlobalsSubscriber>,
     /// Only UGVs read goals.
     goals: Option<GoalsReader>,
+    /// The neighbours' messages (a run with `comm.messages`).
+    messages: Option<MessagesReader>,
     control: ControlPublisher,
     wake: Wake,
     announcer: Announcer,
@@ -127,6 +130,10 @@ impl AgentPort {
             goals: match agent.kind {
                 Kind::Ugv => Some(GoalsReader::new(services::goals_subscriber(&node, spec)?)),
                 Kind::Uav => None,
+            },
+            messages: match spec.messages {
+                true => Some(MessagesReader::new(services::messages_subscriber(&node, spec)?)),
+                false => None,
             },
             control,
             wake,
@@ -300,6 +307,16 @@ impl AgentPort {
             }
         }
         Ok(())
+    }
+
+    /// The messages the world relayed with frame(`tick`), in fleet order (None: the run
+    /// relays none, or that sample has not come: the world publishes it before the
+    /// frame, so after `wait_frame` it is there unless it was malformed).
+    pub fn messages(&mut self, tick: u64) -> Result<Option<&[[f64; cordon_core::frame::MSG_WORDS]]>, BusError> {
+        let AgentPort { messages, spec, dropped, .. } = self;
+        let Some(m) = messages.as_mut() else { return Ok(None) };
+        m.drain(&spec.shape, dropped)?;
+        Ok(m.of_tick(tick))
     }
 
     fn no_goals() -> BusError {

@@ -78,6 +78,7 @@ mod futex;
 mod goals;
 mod lifecycle;
 pub mod limits;
+mod messages;
 pub mod names;
 mod pinning;
 pub mod process;

@@ -127,6 +127,8 @@ pub struct Limits {
     pub roster: PubSubLimits,
     /// `auction`: N_ugv UGV agents → N_ugv UGV agents + coordinator.
     pub auction: PubSubLimits,
+    /// `messages`: 1 world → N agents (a run with `comm.messages`).
+    pub messages: PubSubLimits,
     /// `frame.ev`: world → coordinator + N agents.
     pub frame_event: EventLimits,
     /// `globals.ev`: coordinator → N agents.
@@ -174,6 +176,8 @@ impl Limits {
             // and the sample being received (`crate::frame`).
             frame: one_to_all(2, 3, n),
             globals: one_to_all(2, 2, 1),
+            // an agent holds the tick's sample while it steps, plus the one received
+            messages: one_to_all(2, 2, n),
             control: PubSubLimits {
                 // each shard's agents (`crate::names::CONTROL_SHARD`)
                 max_publishers: n.min(crate::names::CONTROL_SHARD) + extra,

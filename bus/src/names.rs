@@ -92,11 +92,14 @@ pub enum Topic {
     Auction,
     /// event: UGV agent → UGV agents, "a round of the auction is complete" (either strategy).
     AuctionEvent,
+    /// pub/sub world → agents: `[[f64; 8]]` + `MessagesHeader`, the agents' neighbour
+    /// messages relayed with each frame (only in a run with `comm.messages`).
+    Messages,
 }
 
 impl Topic {
     /// Every topic, in creation order.
-    pub const ALL: [Topic; 11] = [
+    pub const ALL: [Topic; 12] = [
         Topic::Frame,
         Topic::Globals,
         Topic::Control,
@@ -108,6 +111,7 @@ impl Topic {
         Topic::WorldEvent,
         Topic::Auction,
         Topic::AuctionEvent,
+        Topic::Messages,
     ];
 
     /// Last component of the service name.
@@ -124,6 +128,7 @@ impl Topic {
             Topic::WorldEvent => "world.ev",
             Topic::Auction => "auction",
             Topic::AuctionEvent => "auction.ev",
+            Topic::Messages => "messages",
         }
     }
 }

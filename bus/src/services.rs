@@ -32,7 +32,10 @@ use crate::error::BusError;
 use crate::limits::{EventLimits, PubSubLimits, EVENT_DEAD_NOTIFIER};
 use crate::names::{control_service_name, control_shard, control_shards, service_name, Topic};
 use crate::spec::BusSpec;
-use crate::wire::{AuctionMsg, Control, FrameHeader, Globals, GoalsHeader, Lifecycle, Roster, VehicleState};
+use crate::wire::{
+    AuctionMsg, Control, FrameHeader, Globals, GoalsHeader, Lifecycle, MessagesHeader, Roster, VehicleState,
+};
+use cordon_core::frame::MSG_WORDS;
 
 pub(crate) type FramePublisher = Publisher<ipc::Service, [VehicleState], FrameHeader>;
 pub(crate) type FrameSubscriber = Subscriber<ipc::Service, [VehicleState], FrameHeader>;
@@ -42,6 +45,8 @@ pub(crate) type ControlPublisher = Publisher<ipc::Service, Control, ()>;
 pub(crate) type ControlSubscriber = Subscriber<ipc::Service, Control, ()>;
 pub(crate) type GoalsPublisher = Publisher<ipc::Service, [[f64; 2]], GoalsHeader>;
 pub(crate) type GoalsSubscriber = Subscriber<ipc::Service, [[f64; 2]], GoalsHeader>;
+pub(crate) type MessagesPublisher = Publisher<ipc::Service, [[f64; MSG_WORDS]], MessagesHeader>;
+pub(crate) type MessagesSubscriber = Subscriber<ipc::Service, [[f64; MSG_WORDS]], MessagesHeader>;
 pub(crate) type LifecyclePublisher = Publisher<ipc::Service, Lifecycle, ()>;
 pub(crate) type LifecycleSubscriber = Subscriber<ipc::Service, Lifecycle, ()>;
 pub(crate) type RosterPublisher = Publisher<ipc::Service, Roster, ()>;
@@ -320,6 +325,31 @@ pub(crate) fn goals_publisher(node: &Node<ipc::Service>, spec: &BusSpec) -> Resu
 
 pub(crate) fn goals_subscriber(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<GoalsSubscriber, BusError> {
     port("create goals subscriber", goals(node, spec)?.subscriber_builder().create())
+}
+
+fn messages(
+    node: &Node<ipc::Service>,
+    spec: &BusSpec,
+) -> Result<PubSubFactory<ipc::Service, [[f64; MSG_WORDS]], MessagesHeader>, BusError> {
+    open_pubsub!(node, spec, Topic::Messages, [[f64; MSG_WORDS]], MessagesHeader, &spec.limits.messages)
+}
+
+/// The world's messages publisher: static segment for one message per vehicle.
+pub(crate) fn messages_publisher(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<MessagesPublisher, BusError> {
+    let l = &spec.limits.messages;
+    port(
+        "create messages publisher",
+        messages(node, spec)?
+            .publisher_builder()
+            .initial_max_slice_len(l.max_slice_len)
+            .allocation_strategy(AllocationStrategy::Static)
+            .max_loaned_samples(l.publisher_max_loaned_samples)
+            .create(),
+    )
+}
+
+pub(crate) fn messages_subscriber(node: &Node<ipc::Service>, spec: &BusSpec) -> Result<MessagesSubscriber, BusError> {
+    port("create messages subscriber", messages(node, spec)?.subscriber_builder().create())
 }
 
 fn lifecycle(

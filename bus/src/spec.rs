@@ -109,6 +109,8 @@ pub struct BusSpec {
     pub world_spin: Duration,
     /// What every sample must fit (fleet, columns).
     pub shape: Shape,
+    /// The world relays the agents' neighbour messages (`Model::messages`).
+    pub messages: bool,
 }
 
 impl BusSpec {
@@ -124,13 +126,15 @@ impl BusSpec {
             pin_cores: true,
             world_spin: DEFAULT_WORLD_SPIN,
             shape: Shape { fleet: Fleet { n_ugv: n_ugv as usize, n_uav: n_uav as usize }, columns },
+            messages: false,
         })
     }
 
     /// The spec of a run of `model`.
     pub fn for_model(run_id: &str, model: &Model, strategy: WakeStrategy) -> Result<Self, BusError> {
         let s = Shape::of(model);
-        Self::new(run_id, s.fleet.n_ugv as u32, s.fleet.n_uav as u32, s.columns, strategy)
+        let spec = Self::new(run_id, s.fleet.n_ugv as u32, s.fleet.n_uav as u32, s.columns, strategy)?;
+        Ok(BusSpec { messages: model.messages(), ..spec })
     }
 
     /// `n_ugv + n_uav`.

@@ -11,6 +11,7 @@
 //! | `frame`      | `[VehicleState]` slice, in index order | [`FrameHeader`] |
 //! | `globals`    | [`Globals`]            | –               |
 //! | `control`    | [`Control`]            | –               |
+//! | `messages`   | `[[f64; 8]]` slice, in fleet order | [`MessagesHeader`] |
 //! | `goals`      | `[[f64; 2]]` slice     | [`GoalsHeader`] |
 //! | `lifecycle`  | [`Lifecycle`]          | –               |
 //! | `roster`     | [`Roster`]             | –               |
@@ -22,7 +23,9 @@
 //! counts, slice lengths, ids, kinds, phase and column, finite numbers. A sample that
 //! fails is a [`WireError`]; the receiver drops and counts it, never indexes with it.
 
-use cordon_core::frame::{AgentId, Control as ModelControl, Fleet, Frame, Globals as ModelGlobals, Goals, Vehicle};
+use cordon_core::frame::{
+    AgentId, Answer, Control as ModelControl, Fleet, Frame, Globals as ModelGlobals, Goals, Msg, Vehicle, MSG_WORDS,
+};
 #[cfg(doc)]
 use cordon_core::index::ugv_index;
 use cordon_core::index::Grid;
@@ -143,6 +146,46 @@ pub struct Control {
     pub dropped: u32,
     /// Control value (UGV: velocity, UAV: acceleration).
     pub value: [f64; 2],
+    /// Its message to its neighbours (`cordon_core::frame::Msg`), every word finite;
+    /// every word NaN: it sends none ([`NO_MESSAGE`]).
+    pub msg: [f64; MSG_WORDS],
+    /// The phase it announces, coded as in [`FrameHeader`] (`run.decentralised`).
+    pub phase: u32,
+    /// The column of that phase.
+    pub column: u32,
+    /// Messages it perceived this tick.
+    pub heard: u32,
+    /// Samples from the coordinator that reached it after the assignment, so far.
+    pub central: u32,
+}
+
+/// The words of "no message" on the wire.
+pub const NO_MESSAGE: [f64; MSG_WORDS] = [f64::NAN; MSG_WORDS];
+
+/// User header of a messages sample: what every agent sent with its control of tick
+/// `tick - 1`, relayed by the world with frame(`tick`). The payload is `n` messages,
+/// one per vehicle in fleet order ([`NO_MESSAGE`] where none came).
+#[repr(C)]
+#[derive(ZeroCopySend, Debug, Clone, Copy, Default, PartialEq)]
+#[type_name("cordon_bus::MessagesHeader")]
+pub struct MessagesHeader {
+    /// The frame these messages go with.
+    pub tick: u64,
+    /// Number of messages in the payload (the fleet's size).
+    pub n: u32,
+    /// Explicit padding, always 0.
+    pub _pad: u32,
+}
+
+/// One message from the wire: None for [`NO_MESSAGE`] or any non-finite word (a
+/// receiver never acts on one).
+pub fn msg_from_wire(w: &[f64; MSG_WORDS]) -> Option<Msg> {
+    w.iter().all(|x| x.is_finite()).then_some(*w)
+}
+
+/// The wire form of one message.
+pub fn msg_to_wire(m: Option<&Msg>) -> [f64; MSG_WORDS] {
+    m.copied().unwrap_or(NO_MESSAGE)
 }
 
 /// User header of a goals sample; the payload is `n` points `[f64; 2]`, one per UGV.
@@ -476,7 +519,30 @@ impl Globals {
 impl Control {
     /// The wire form of one agent's control, with its count of dropped samples.
     pub fn of(c: &ModelControl, fleet: &Fleet, dropped: u32) -> Self {
-        Control { tick: c.tick, id: fleet.number(c.agent) as u32, dropped, value: [c.value.x, c.value.y] }
+        let a = &c.answer;
+        let (phase, column) = a.announce.code();
+        Control {
+            tick: c.tick,
+            id: fleet.number(c.agent) as u32,
+            dropped,
+            value: [c.value.x, c.value.y],
+            msg: msg_to_wire(a.msg.as_ref()),
+            phase,
+            column,
+            heard: a.heard,
+            central: a.central,
+        }
+    }
+
+    /// The rest of the answer, checked: a known phase and column, a message whose
+    /// words are all finite or all NaN (none).
+    pub fn answer(&self, shape: &Shape) -> Result<Answer, WireError> {
+        let announce = phase("control", shape, self.phase, self.column)?;
+        let msg = msg_from_wire(&self.msg);
+        if msg.is_none() && !self.msg.iter().all(|x| x.is_nan()) {
+            return Err(WireError::NonFinite { what: "control message", index: self.id as usize });
+        }
+        Ok(Answer { msg, announce, heard: self.heard, central: self.central })
     }
 
     /// The agent this control claims to come from, checked against the fleet. The value
@@ -512,7 +578,8 @@ mod tests {
         assert_eq!(core::mem::size_of::<VehicleState>(), 40);
         assert_eq!(core::mem::size_of::<FrameHeader>(), 64);
         assert_eq!(core::mem::size_of::<Globals>(), 64);
-        assert_eq!(core::mem::size_of::<Control>(), 32);
+        assert_eq!(core::mem::size_of::<Control>(), 112);
+        assert_eq!(core::mem::size_of::<MessagesHeader>(), 16);
         assert_eq!(core::mem::size_of::<GoalsHeader>(), 8);
         assert_eq!(core::mem::size_of::<Lifecycle>(), 48);
         assert_eq!(core::mem::size_of::<Roster>(), 48);
@@ -572,9 +639,25 @@ mod tests {
         let w = Globals::of(&g, 5);
         assert_eq!((w.to_model(&shape()).unwrap(), w.dropped), (g, 5));
         let fleet = shape().fleet;
-        let c = ModelControl { tick: 7, agent: AgentId::uav(0), value: V2::new(0.5, -0.25) };
+        let answer = Answer {
+            msg: Some([1.0, -2.0, 0.0, 1e-300, 5.0, 0.0, -1.0, 7.0]),
+            announce: Phase::Sweep(3),
+            heard: 4,
+            central: 9,
+        };
+        let c = ModelControl { tick: 7, agent: AgentId::uav(0), value: V2::new(0.5, -0.25), answer };
         let wc = Control::of(&c, &fleet, 3);
         assert_eq!((wc.id, wc.dropped, wc.agent(&fleet)), (2, 3, Ok(AgentId::uav(0))));
+        assert_eq!(wc.answer(&shape()).unwrap(), answer);
+        // no message is NaN on the wire; a message with one non-finite word is refused
+        let none = Control::of(&ModelControl { answer: Answer::default(), ..c }, &fleet, 0);
+        assert_eq!(none.answer(&shape()).unwrap().msg, None);
+        let mut bad = wc;
+        bad.msg[3] = f64::INFINITY;
+        assert!(bad.answer(&shape()).is_err());
+        bad.msg = NO_MESSAGE;
+        bad.column = 9;
+        assert!(bad.answer(&shape()).is_err(), "column 9 of 4");
         let goals = Goals { generation: 3, points: vec![V2::new(1.0, 2.0), V2::new(-3.0, 4.5)] };
         let (h, pts) = goals_to_wire(&goals);
         assert_eq!(goals_from_wire(&h, &pts, &shape()).unwrap(), goals);

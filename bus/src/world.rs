@@ -33,7 +33,7 @@ pub struct Collected {
     pub tick: u64,
     /// `controls[id]`: the control of agent `id` for this tick, if it arrived
     /// (always `None` for agents that were not expected).
-    pub controls: Vec<Option<[f64; 2]>>,
+    pub controls: Vec<Option<crate::wire::Control>>,
     /// The coordinator's globals for this tick, if they arrived (also when not needed).
     pub globals: Option<Globals>,
     /// Expected agents whose control did not arrive before the deadline, ascending.
@@ -76,6 +76,8 @@ enum Wake {
 pub struct WorldPort {
     spec: BusSpec,
     frame: FramePublisher,
+    /// The neighbour messages' relay (a run with `comm.messages`).
+    messages: Option<crate::services::MessagesPublisher>,
     /// One per control shard.
     controls: Vec<ControlSubscriber>,
     globals: GlobalsSubscriber,
@@ -122,8 +124,10 @@ impl WorldPort {
         let mut announcer = Announcer::new(&node, spec, 0, KIND_WORLD)?;
         announcer.register([frame.id().value(), 0]);
         let n = spec.n_agents() as usize;
+        let messages = if spec.messages { Some(services::messages_publisher(&node, spec)?) } else { None };
         Ok(WorldPort {
             frame,
+            messages,
             controls: services::control_subscribers(&node, spec)?,
             globals: services::globals_subscriber(&node, spec)?,
             goals: GoalsReader::new(services::goals_subscriber(&node, spec)?),
@@ -267,6 +271,28 @@ impl WorldPort {
         self.publish(&FrameHeader::of(f, grid), n, |_| slots.next().unwrap_or_default())
     }
 
+    /// Publishes the messages that go with frame(`tick`) (`msgs`: every vehicle's, in
+    /// fleet order, from its control of the previous tick). Call before
+    /// [`WorldPort::publish_frame`]: an agent that sees the frame finds them. Nothing
+    /// in a run without messages.
+    pub fn publish_messages(&mut self, tick: u64, msgs: &[Option<cordon_core::frame::Msg>]) -> Result<(), BusError> {
+        let Some(p) = self.messages.as_mut() else { return Ok(()) };
+        let max = self.spec.limits.messages.max_slice_len;
+        if msgs.len() > max {
+            return Err(BusError::InvalidSize {
+                what: "messages",
+                detail: format!("{} messages, the run was set up for {max}", msgs.len()),
+            });
+        }
+        let mut sample = p.loan_slice_uninit(msgs.len()).map_err(|e| BusError::iox("loan messages", e))?;
+        *sample.user_header_mut() = crate::wire::MessagesHeader { tick, n: msgs.len() as u32, _pad: 0 };
+        sample
+            .write_from_fn(|i| crate::wire::msg_to_wire(msgs.get(i).and_then(|m| m.as_ref())))
+            .send()
+            .map_err(|e| BusError::iox("send messages", e))?;
+        Ok(())
+    }
+
     /// Publishes a frame as it is on the wire, slot `i` of `len` being `slot(i)` (the
     /// stop frame carries no vehicles).
     fn publish(
@@ -394,7 +420,7 @@ impl WorldPort {
                     }
                     self.peer_dropped[id] = self.peer_dropped[id].max(c.dropped);
                     if c.tick == tick && self.expected[id] && controls[id].is_none() {
-                        controls[id] = Some(c.value);
+                        controls[id] = Some(c);
                         outstanding -= 1;
                     }
                 }

@@ -174,7 +174,11 @@ impl Coordinator {
             for &i in &newly_lost {
                 self.lost[i] = true;
             }
-            self.reassign(frame, &newly_lost);
+            // decentralised: nothing of the coordinator's reaches an agent after the
+            // assignment, so a lost UGV's point stays a gap (its neighbours see it lost)
+            if !self.model.scenario.run.decentralised {
+                self.reassign(frame, &newly_lost);
+            }
         }
         let fence_complete = self.fence_complete();
         let m = &self.model;

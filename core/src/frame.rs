@@ -164,13 +164,50 @@ pub struct Goals {
     pub points: Vec<V2>,
 }
 
+/// Words of one neighbour message (docs/laws.md "Messages").
+pub const MSG_WORDS: usize = 8;
+/// The words a law fills: `0..LAW_WORDS`.
+pub const LAW_WORDS: usize = 6;
+/// The word holding the law's estimate of phi_g (scaled frame; negative: none), which
+/// the world compares with the coordinator's (`summary.decentralised.phi_error`).
+pub const WORD_PHI: usize = 6;
+/// The word of the go agreement: the newest tick at which the sender knew of a UGV not
+/// yet ready (`crate::agreement`).
+pub const WORD_NOT_YET: usize = 7;
+
+/// What an agent sends its neighbours with its control of tick t: the world relays it
+/// with frame(t + 1), and a receiver perceives it through the same delay, drops and
+/// range as the sender's state (docs/laws.md "Messages"). Every word is finite.
+pub type Msg = [f64; MSG_WORDS];
+
+/// An agent's answer besides its command.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Answer {
+    /// Its message to its neighbours, if it sends one.
+    pub msg: Option<Msg>,
+    /// The phase it believes in (`run.decentralised`: the world's phase is the latest
+    /// of its vehicles' announcements; otherwise unused).
+    pub announce: Phase,
+    /// Messages it perceived this tick (its neighbours', after the comm knobs).
+    pub heard: u32,
+    /// Samples from the coordinator that reached it after the assignment, so far.
+    pub central: u32,
+}
+
+impl Default for Answer {
+    fn default() -> Self {
+        Answer { msg: None, announce: Phase::Assign, heard: 0, central: 0 }
+    }
+}
+
 /// What one agent answers to frame(t): a UGV's velocity [m/s] or a UAV's acceleration
-/// [m/s^2].
+/// [m/s^2], and the rest of its [`Answer`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Control {
     pub tick: u64,
     pub agent: AgentId,
     pub value: V2,
+    pub answer: Answer,
 }
 
 #[cfg(test)]

@@ -13,6 +13,7 @@
 // `!(x > 0.0)` is deliberate throughout: it rejects NaN along with the out-of-range.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod agreement;
 pub mod assignment;
 pub mod auction;
 pub mod collision;

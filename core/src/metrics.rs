@@ -62,7 +62,78 @@ pub struct Metrics {
     /// Controls rejected by the world's validation (NaN, inf, above the limit, wrong
     /// publisher), per reason.
     pub rejected_controls: u64,
+    /// Neighbour messages and decentralised decisions.
+    pub exchange: Exchange,
     last_phase: Phase,
+}
+
+/// What the agents exchanged and who decided (summary.json `decentralised`).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Exchange {
+    /// Messages the live agents sent, summed over ticks.
+    pub sent: u64,
+    /// Messages the live agents perceived, summed over ticks.
+    pub heard: u64,
+    /// Live agent-ticks.
+    pub agent_ticks: u64,
+    /// Relative error of the UGVs' estimates of phi_g against the coordinator's, one
+    /// sample per UGV and tick (a law that makes no estimate adds none).
+    pub phi_error: LogHistogram,
+    /// When the coordinator, only observing, would have given the go (decentralised).
+    pub observer_go_s: Option<f64>,
+    /// Samples from the coordinator each agent (fleet order) was handed after the
+    /// assignment, as it last reported.
+    pub central: Vec<u32>,
+}
+
+/// Positive numbers in bins of 1/20 decade from 1e-15 to 1e5 (a quantile's error is at
+/// most one bin, 12 %); smaller ones count in the first bin, larger in the last.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogHistogram {
+    bins: Vec<u64>,
+    count: u64,
+}
+
+const LOG_LO: f64 = -15.0;
+const LOG_BINS_PER_DECADE: f64 = 20.0;
+const LOG_BINS: usize = 400;
+
+impl Default for LogHistogram {
+    fn default() -> Self {
+        LogHistogram { bins: vec![0; LOG_BINS], count: 0 }
+    }
+}
+
+impl LogHistogram {
+    /// Counts x (NaN is not counted).
+    pub fn add(&mut self, x: f64) {
+        if x.is_nan() {
+            return;
+        }
+        let b = ((x.max(1e-300).log10() - LOG_LO) * LOG_BINS_PER_DECADE).floor();
+        self.bins[b.clamp(0.0, (LOG_BINS - 1) as f64) as usize] += 1;
+        self.count += 1;
+    }
+
+    pub fn count(&self) -> u64 {
+        self.count
+    }
+
+    /// The q-quantile (0..=1), as its bin's upper edge; None when empty.
+    pub fn quantile(&self, q: f64) -> Option<f64> {
+        if self.count == 0 {
+            return None;
+        }
+        let want = ((q * self.count as f64).ceil() as u64).clamp(1, self.count);
+        let mut seen = 0;
+        for (b, n) in self.bins.iter().enumerate() {
+            seen += n;
+            if seen >= want {
+                return Some(10f64.powf(LOG_LO + (b + 1) as f64 / LOG_BINS_PER_DECADE));
+            }
+        }
+        None
+    }
 }
 
 impl Metrics {
@@ -86,6 +157,7 @@ impl Metrics {
             ticks: 0,
             faults: Vec::new(),
             rejected_controls: 0,
+            exchange: Exchange { central: vec![0; model.fleet().len()], ..Exchange::default() },
             last_phase: Phase::Assign,
         }
     }
@@ -154,5 +226,27 @@ impl Metrics {
         if self.last_phase.uavs_active() {
             self.uav_distance_m += uavs.iter().filter(|v| v.alive).map(|v| v.vel.norm() * dt).sum::<f64>();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::LogHistogram;
+
+    #[test]
+    fn quantiles_are_within_one_bin() {
+        let mut h = LogHistogram::default();
+        assert_eq!(h.quantile(0.5), None);
+        for k in 1..=1000 {
+            h.add(k as f64 * 1e-4);
+        }
+        h.add(f64::NAN);
+        h.add(f64::INFINITY);
+        assert_eq!(h.count(), 1001);
+        let p50 = h.quantile(0.5).unwrap();
+        assert!((0.05..=0.05 * 1.13).contains(&p50), "{p50}");
+        let p99 = h.quantile(0.99).unwrap();
+        assert!((0.099..=0.099 * 1.13).contains(&p99), "{p99}");
+        assert!(h.quantile(1.0).unwrap() > 1e4);
     }
 }

@@ -2,6 +2,7 @@
 //! switching automaton, both groups' navigation parameters, the formation and the
 //! target's constants. Each process builds the same `Model` from the same scenario.
 
+use crate::agreement::GoRule;
 use crate::collision::Shell;
 use crate::flocking::{FlockParams, Formation};
 use crate::navigation::{NavMode, NavParams};
@@ -21,6 +22,8 @@ pub struct Model {
     pub formation: Formation,
     pub target: TargetParams,
     pub nav_mode: NavMode,
+    /// The agreed go's constants (`run.decentralised`), None otherwise.
+    pub go_rule: Option<GoRule>,
 }
 
 impl Model {
@@ -58,7 +61,30 @@ impl Model {
             Nav::Central => NavMode::Central,
             Nav::Local => NavMode::Local,
         };
-        Ok(Model { scenario: s.clone(), partition, switching, ugv_nav, uav, formation, target, nav_mode })
+        let go_rule = if s.run.decentralised {
+            let c = &s.comm;
+            let points = &partition.guard_points;
+            let rule = GoRule::new(
+                points,
+                c.range,
+                c.delay_ticks,
+                c.drop_prob,
+                g.length_unit,
+                g.go_threshold,
+                g.count as usize,
+            )
+            .map_err(|e| PartitionError(format!("run.decentralised: {e}")))?;
+            Some(rule)
+        } else {
+            None
+        };
+        Ok(Model { scenario: s.clone(), partition, switching, ugv_nav, uav, formation, target, nav_mode, go_rule })
+    }
+
+    /// Whether the agents exchange neighbour messages (`comm.messages`, or
+    /// `run.decentralised`: the go is agreed through them).
+    pub fn messages(&self) -> bool {
+        self.scenario.comm.messages || self.scenario.run.decentralised
     }
 
     /// The fleet and its numbering (UGVs first).

@@ -58,6 +58,25 @@ impl Phase {
         self.code().1
     }
 
+    /// The mission's order of phases: Assign < Converge < Sweep(1) < Sweep(2) < ... < Done.
+    pub fn rank(self) -> u64 {
+        match self {
+            Phase::Assign => 0,
+            Phase::Converge => 1,
+            Phase::Sweep(k) => 1 + u64::from(k),
+            Phase::Done => u64::MAX,
+        }
+    }
+
+    /// The later of two phases.
+    pub fn later(self, other: Phase) -> Phase {
+        if other.rank() > self.rank() {
+            other
+        } else {
+            self
+        }
+    }
+
     /// UAVs move (are integrated) only from the go on.
     pub fn uavs_active(self) -> bool {
         matches!(self, Phase::Sweep(_) | Phase::Done)

@@ -157,6 +157,46 @@ pub struct Summary {
     pub processes: Option<usize>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tick_latency_us: Option<Latency>,
+    /// Who took each decision of the mission.
+    #[serde(default)]
+    pub decisions: Decisions,
+    /// The neighbour messages and the decentralised run's checks (a run with
+    /// `comm.messages` or `run.decentralised`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub decentralised: Option<DecentralisedSummary>,
+}
+
+/// Who took each decision (summary.json `decisions`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Decisions {
+    pub assignment: String,
+    pub go: String,
+    pub column_switches: String,
+}
+
+/// summary.json `decentralised`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct DecentralisedSummary {
+    /// `run.decentralised`.
+    pub enforced: bool,
+    /// Samples of the coordinator's (globals, newer goal sets) that reached an agent
+    /// after the assignment, all agents together: 0 in a decentralised run.
+    pub coordinator_samples_after_assignment: u64,
+    /// When the coordinator, only observing phi_g, would have given the go, s.
+    pub observer_go_time_s: Option<f64>,
+    /// Messages each live agent sent per tick (1 when it sends every tick).
+    pub messages_sent_per_agent_tick: f64,
+    /// Messages each live agent perceived per tick (its neighbours', after the knobs).
+    pub messages_heard_per_agent_tick: f64,
+    /// Message bytes the agents sent per tick (64 each, in their control samples).
+    pub message_bytes_sent_per_tick: f64,
+    /// Message bytes the agents read per tick from the world's relay.
+    pub message_bytes_read_per_tick: f64,
+    /// Relative error of the UGVs' phi_g estimates against the coordinator's phi_g
+    /// (p50, p99 over every UGV and tick; 1/20-decade bins), if the law makes them.
+    pub phi_error_p50: Option<f64>,
+    pub phi_error_p99: Option<f64>,
+    pub phi_error_samples: u64,
 }
 
 impl Summary {
@@ -203,6 +243,25 @@ impl Summary {
             interrupted: false,
             processes: None,
             tick_latency_us: None,
+            decisions: decisions(model),
+            decentralised: (model.messages() || s.run.decentralised).then(|| {
+                let x = &m.exchange;
+                let per = |v: u64| if x.agent_ticks == 0 { 0.0 } else { v as f64 / x.agent_ticks as f64 };
+                let ticks = m.ticks.max(1) as f64;
+                let bytes = std::mem::size_of::<cordon_core::frame::Msg>() as f64;
+                DecentralisedSummary {
+                    enforced: s.run.decentralised,
+                    coordinator_samples_after_assignment: x.central.iter().map(|&c| u64::from(c)).sum(),
+                    observer_go_time_s: x.observer_go_s,
+                    messages_sent_per_agent_tick: per(x.sent),
+                    messages_heard_per_agent_tick: per(x.heard),
+                    message_bytes_sent_per_tick: x.sent as f64 * bytes / ticks,
+                    message_bytes_read_per_tick: x.heard as f64 * bytes / ticks,
+                    phi_error_p50: x.phi_error.quantile(0.5),
+                    phi_error_p99: x.phi_error.quantile(0.99),
+                    phi_error_samples: x.phi_error.count(),
+                }
+            }),
         }
     }
 
@@ -238,4 +297,25 @@ pub fn write_resolved(dir: &Path, model: &Model) -> Result<(), RecordError> {
 /// Kind names as written in agents.csv.
 pub fn kind_name(k: Kind) -> &'static str {
     k.name()
+}
+
+/// Who decides what in a run of `model`.
+fn decisions(model: &Model) -> Decisions {
+    let s = &model.scenario;
+    let assignment = match s.ugv.assignment {
+        cordon_core::scenario::AssignmentKind::Auction => "ugv agents (auction)".to_string(),
+        k => format!(
+            "coordinator ({})",
+            serde_json::to_value(k).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default()
+        ),
+    };
+    if s.run.decentralised {
+        Decisions {
+            assignment,
+            go: "ugv agents (max-consensus on their not-yet ticks)".into(),
+            column_switches: "uav agents (C_k on the UAVs they perceive)".into(),
+        }
+    } else {
+        Decisions { assignment, go: "coordinator (global phi_g)".into(), column_switches: "coordinator (C_k)".into() }
+    }
 }

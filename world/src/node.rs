@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 use cordon_bus::process::{alive, install_signal_handlers, stop_requested};
 use cordon_bus::wire::STATE_ASSIGNING;
 use cordon_bus::{cleanup_dead_nodes, BusError, BusSpec, Deadlines, WorldPort};
-use cordon_core::frame::{AgentId, Fleet, Globals};
+use cordon_core::frame::{AgentId, Answer, Fleet, Globals};
 use cordon_core::init::{initial_state, InitError};
 use cordon_core::model::Model;
 use cordon_core::V2;
@@ -61,7 +61,7 @@ pub struct Options {
 
 /// One tick's answers, gathered over as many `collect` calls as the faults need.
 struct Gathered {
-    controls: Vec<Option<[f64; 2]>>,
+    controls: Vec<Option<cordon_bus::wire::Control>>,
     globals: Option<Globals>,
     /// Agents (by fleet number) lost during this tick, with the reason.
     lost: Vec<(usize, String)>,
@@ -182,7 +182,11 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
         let frame = world.frame();
         let tick = frame.tick;
         let t0 = Instant::now();
-        // the frame goes out in index order: each agent reads only the cells around it
+        // the messages first, so that an agent that sees the frame finds them; the frame
+        // goes out in index order: each agent reads only the cells around it
+        if let Err(e) = port.publish_messages(tick, world.messages()) {
+            break Err(e.into());
+        }
         let grid = ugv_index(model, &frame);
         if let Err(e) = port.publish_frame(&frame, &grid) {
             break Err(e.into());
@@ -224,23 +228,28 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
         }
         for (i, v) in got.controls.iter().enumerate() {
             let Some(a) = fleet.agent(i) else { continue };
-            let u = match v.map(|u| world.check_control(a.kind, u)) {
-                Some(Ok(u)) => u,
+            let checked = v.map(|c| {
+                let answer = c.answer(&spec.shape).map_err(|e| e.to_string());
+                world.check_control(a.kind, c.value).and_then(|u| answer.map(|answer| (u, answer)))
+            });
+            let (u, answer) = match checked {
+                Some(Ok(ua)) => ua,
                 Some(Err(why)) => {
                     world.metrics.rejected_controls += 1;
                     tracing::warn!("tick {tick}: control of {a} rejected: {why}");
                     bin.event(Event::Rejected { agent: a, why });
-                    V2::zeros()
+                    (V2::zeros(), Answer::default())
                 }
-                None => V2::zeros(),
+                None => (V2::zeros(), Answer::default()),
             };
-            controls.set(a, u);
+            controls.set(a, u, answer);
         }
         let target = world.target_pos();
         let done = world.step(&g, &controls);
+        let applied = world.applied().copied().unwrap_or(g);
         let view = TickView {
             frame: &frame,
-            globals: &g,
+            globals: &applied,
             goals: world.goals(),
             min_sep_m: world.metrics.current_min_sep_m,
             target,

@@ -1,7 +1,7 @@
 //! World state and its tick.
 
 use cordon_core::coverage::Coverage;
-use cordon_core::frame::{AgentId, Frame, Globals, Goals, Kind, Vehicle};
+use cordon_core::frame::{AgentId, Answer, Frame, Globals, Goals, Kind, Msg, Vehicle, WORD_PHI};
 use cordon_core::init::InitialState;
 use cordon_core::metrics::{Detection, Fault, Metrics};
 use cordon_core::model::Model;
@@ -10,24 +10,38 @@ use cordon_core::switching::Phase;
 use cordon_core::target::Target;
 use cordon_core::V2;
 
-/// Every agent's control of one tick: UGV velocities [m/s], UAV accelerations [m/s^2].
+/// Every agent's control of one tick: UGV velocities [m/s], UAV accelerations [m/s^2],
+/// and the rest of each agent's answer (its message, its announced phase).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Controls {
     pub ugv: Vec<V2>,
     pub uav: Vec<V2>,
+    /// By fleet number (UGVs first).
+    pub answers: Vec<Answer>,
 }
 
 impl Controls {
     pub fn zeros(n_ugv: usize, n_uav: usize) -> Self {
-        Controls { ugv: vec![V2::zeros(); n_ugv], uav: vec![V2::zeros(); n_uav] }
+        Controls {
+            ugv: vec![V2::zeros(); n_ugv],
+            uav: vec![V2::zeros(); n_uav],
+            answers: vec![Answer::default(); n_ugv + n_uav],
+        }
     }
 
-    /// Set one agent's control of this tick.
-    pub fn set(&mut self, agent: AgentId, u: V2) {
-        match agent.kind {
-            Kind::Ugv => self.ugv[agent.index] = u,
-            Kind::Uav => self.uav[agent.index] = u,
-        }
+    /// Set one agent's control and answer of this tick.
+    pub fn set(&mut self, agent: AgentId, u: V2, answer: Answer) {
+        let n = match agent.kind {
+            Kind::Ugv => {
+                self.ugv[agent.index] = u;
+                agent.index
+            }
+            Kind::Uav => {
+                self.uav[agent.index] = u;
+                self.ugv.len() + agent.index
+            }
+        };
+        self.answers[n] = answer;
     }
 }
 
@@ -62,6 +76,12 @@ pub struct World {
     /// Faults (index into metrics.faults) of lost UGVs and the guard point they held,
     /// waiting for the coordinator's reassignment.
     pending: Vec<(usize, Option<V2>)>,
+    /// The messages relayed with the current frame (fleet order): what each live agent
+    /// sent with its control of the previous tick.
+    msgs: Vec<Option<Msg>>,
+    /// The globals of the last step as applied: the coordinator's, with the phase the
+    /// vehicles announced in a decentralised run.
+    applied: Option<Globals>,
     pub metrics: Metrics,
 }
 
@@ -81,6 +101,8 @@ impl World {
             goals: Goals { generation: 0, points: init.ugv_pos.clone() },
             coverage: Coverage::new(&model.partition.columns),
             pending: Vec::new(),
+            msgs: vec![None; model.fleet().len()],
+            applied: None,
             metrics: Metrics::new(model, init),
         }
     }
@@ -135,6 +157,65 @@ impl World {
 
     pub fn goals(&self) -> &Goals {
         &self.goals
+    }
+
+    /// The messages relayed with frame(t) (fleet order; all None in a run without
+    /// messages).
+    pub fn messages(&self) -> &[Option<Msg>] {
+        &self.msgs
+    }
+
+    /// The globals the last [`World::step`] applied (what the tick records): the
+    /// coordinator's; with `run.decentralised`, their phase is the latest of the live
+    /// vehicles' announcements (`cordon_core::agreement`).
+    pub fn applied(&self) -> Option<&Globals> {
+        self.applied.as_ref()
+    }
+
+    /// The globals tick t applies given the coordinator's `g` and the answers `c`.
+    fn decide(&self, g: &Globals, c: &Controls) -> Globals {
+        if !self.model.scenario.run.decentralised {
+            return *g;
+        }
+        let alive = self.ugvs.iter().chain(&self.uavs).map(|v| v.alive);
+        let phase = c
+            .answers
+            .iter()
+            .zip(alive)
+            .filter(|(_, alive)| *alive)
+            .fold(self.last_phase, |p, (a, _)| p.later(a.announce));
+        Globals { phase, ..*g }
+    }
+
+    /// The messages' metrics of tick t, and the messages relayed with frame(t + 1).
+    fn exchange(&mut self, g: &Globals, c: &Controls) {
+        let n_ugv = self.ugvs.len();
+        let alive: Vec<bool> = self.ugvs.iter().chain(&self.uavs).map(|v| v.alive).collect();
+        let x = &mut self.metrics.exchange;
+        for (n, a) in c.answers.iter().enumerate() {
+            if let Some(c) = x.central.get_mut(n) {
+                *c = (*c).max(a.central);
+            }
+            if !alive.get(n).copied().unwrap_or(false) {
+                continue;
+            }
+            x.agent_ticks += 1;
+            x.heard += u64::from(a.heard);
+            if let Some(m) = a.msg {
+                x.sent += 1;
+                if n < n_ugv && m[WORD_PHI] >= 0.0 && g.phi_g > 0.0 {
+                    x.phi_error.add((m[WORD_PHI] - g.phi_g).abs() / g.phi_g);
+                }
+            }
+        }
+        if self.model.scenario.run.decentralised && x.observer_go_s.is_none() && g.phase == Phase::Sweep(1) {
+            x.observer_go_s = Some(self.tick as f64 * self.model.dt());
+        }
+        if self.model.messages() {
+            for (n, m) in self.msgs.iter_mut().enumerate() {
+                *m = if alive[n] { c.answers.get(n).and_then(|a| a.msg) } else { None };
+            }
+        }
     }
 
     pub fn target_pos(&self) -> V2 {
@@ -206,10 +287,14 @@ impl World {
         }
     }
 
-    /// Integrate tick t -> t+1 with the coordinator's globals(t) and the controls(t).
+    /// Integrate tick t -> t+1 with the coordinator's globals(t) and the controls(t)
+    /// (in a decentralised run, with the phase the vehicles announced: [`World::applied`]).
     /// Returns true when the mission is over (Done, detection with
     /// `stop_on_detection`, or `max_time`).
-    pub fn step(&mut self, g: &Globals, c: &Controls) -> bool {
+    pub fn step(&mut self, coordinator: &Globals, c: &Controls) -> bool {
+        let g = &self.decide(coordinator, c);
+        self.exchange(coordinator, c);
+        self.applied = Some(*g);
         let m = &self.model;
         let dt = m.dt();
         let t = self.time();

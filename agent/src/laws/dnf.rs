@@ -28,7 +28,7 @@ use cordon_core::{collision::PairTerm, geometry::saturate, V2};
 use super::{Law, LawCtx, LawKey, Spec, UgvInput, UgvLaw};
 use crate::perception::Seen;
 
-pub const LAWS: &[Law] = &[Law::Ugv(Spec { name: "dnf", keys: KEYS, make })];
+pub const LAWS: &[Law] = &[Law::Ugv(Spec { name: "dnf", keys: KEYS, messages: false, make })];
 
 /// `[ugv.dnf]`.
 const KEYS: &[LawKey] = &[
@@ -94,7 +94,7 @@ pub fn gradient(
     let err = (x_i - goal_i) / l;
     let mut gamma = err.norm_squared();
     let mut grad_gamma = err * 2.0;
-    for Seen { id: j, vehicle: Vehicle { pos: x_j, .. } } in seen.iter().copied() {
+    for Seen { id: j, vehicle: Vehicle { pos: x_j, .. }, .. } in seen.iter().copied() {
         if j == id {
             continue;
         }
@@ -121,7 +121,7 @@ mod tests {
     }
 
     fn seen(pos: &[V2]) -> Vec<Seen> {
-        pos.iter().enumerate().map(|(id, &p)| Seen { id, vehicle: Vehicle { pos: p, vel: V2::zeros(), alive: true } }).collect()
+        pos.iter().enumerate().map(|(id, &p)| Seen { id, vehicle: Vehicle { pos: p, vel: V2::zeros(), alive: true }, msg: None }).collect()
     }
 
     /// phi_i straight from its definition (beta~ by `Shell::beta_tilde`, not the

@@ -8,6 +8,6 @@ use super::paper::{local_ugv, local_uav};
 use super::{Law, Spec};
 
 pub const LAWS: &[Law] = &[
-    Law::Ugv(Spec { name: "local", keys: &[], make: local_ugv }),
-    Law::Uav(Spec { name: "local", keys: &[], make: local_uav }),
+    Law::Ugv(Spec { name: "local", keys: &[], messages: false, make: local_ugv }),
+    Law::Uav(Spec { name: "local", keys: &[], messages: false, make: local_uav }),
 ];

@@ -15,7 +15,7 @@ mod registry;
 
 pub use registry::{Keys, LawCtx, LawKey, Registry};
 
-use cordon_core::frame::{Globals, Vehicle};
+use cordon_core::frame::{Globals, Vehicle, LAW_WORDS};
 use cordon_core::switching::Phase;
 use cordon_core::V2;
 
@@ -49,7 +49,8 @@ pub struct UavInput<'a> {
     pub id: usize,
     /// Its own state (exact).
     pub me: Vehicle,
-    /// frame(t)'s phase: the coordinator's decision of the previous tick.
+    /// frame(t)'s phase: the coordinator's decision of the previous tick; with
+    /// `run.decentralised`, the phase this UAV decided (`cordon_core::agreement`).
     pub frame_phase: Phase,
     /// The UAVs it perceived, ascending numbers, itself included.
     pub seen: &'a [Seen],
@@ -63,6 +64,16 @@ pub trait UgvLaw: Send + std::fmt::Debug {
     fn needs_globals(&self) -> bool;
     /// The velocity command u_i, m/s (the world saturates nothing for it).
     fn velocity(&mut self, input: &UgvInput) -> V2;
+    /// The words it sends its neighbours with this tick's command (called after
+    /// [`UgvLaw::velocity`]; a law whose [`Spec::messages`] is set). Default: zeros.
+    fn message(&self) -> [f64; LAW_WORDS] {
+        [0.0; LAW_WORDS]
+    }
+    /// Its estimate of phi_g on this tick (scaled frame), if it makes one: the world
+    /// compares it with the coordinator's (`summary.decentralised.phi_error`).
+    fn phi_estimate(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// A UAV guidance law: one acceleration command a tick.
@@ -71,6 +82,11 @@ pub trait UavLaw: Send + std::fmt::Debug {
     fn needs_globals(&self) -> bool;
     /// The acceleration command w_i, m/s^2.
     fn accel(&mut self, input: &UavInput) -> V2;
+    /// The words it sends the other UAVs with this tick's command (after
+    /// [`UavLaw::accel`]; a law whose [`Spec::messages`] is set). Default: zeros.
+    fn message(&self) -> [f64; LAW_WORDS] {
+        [0.0; LAW_WORDS]
+    }
 }
 
 /// Builds a UGV law for one agent.
@@ -85,6 +101,8 @@ pub struct Spec<M> {
     pub name: &'static str,
     /// Its own keys, `[ugv.<name>]` / `[uav.<name>]`.
     pub keys: &'static [LawKey],
+    /// It exchanges messages with its neighbours: choosing it sets `comm.messages`.
+    pub messages: bool,
     pub make: M,
 }
 
@@ -107,4 +125,4 @@ macro_rules! builtin {
 }
 
 // The registry line: one name per law file.
-builtin!(paper, local, dnf);
+builtin!(paper, local, dnf, consensus);

@@ -17,8 +17,8 @@ use cordon_core::V2;
 use super::{Law, LawCtx, Spec, UavInput, UavLaw, UgvInput, UgvLaw};
 
 pub const LAWS: &[Law] = &[
-    Law::Ugv(Spec { name: "paper", keys: &[], make: |c| Box::new(PaperUgv::new(c.model, c.model.nav_mode)) }),
-    Law::Uav(Spec { name: "paper", keys: &[], make: |c| Box::new(PaperUav::new(c.model, c.model.nav_mode)) }),
+    Law::Ugv(Spec { name: "paper", keys: &[], messages: false, make: |c| Box::new(PaperUgv::new(c.model, c.model.nav_mode)) }),
+    Law::Uav(Spec { name: "paper", keys: &[], messages: false, make: |c| Box::new(PaperUav::new(c.model, c.model.nav_mode)) }),
 ];
 
 /// The paper's UGV law in one `NavMode`.

@@ -71,6 +71,13 @@ impl Law {
         }
     }
 
+    fn messages(&self) -> bool {
+        match self {
+            Law::Ugv(s) => s.messages,
+            Law::Uav(s) => s.messages,
+        }
+    }
+
     fn keys(&self) -> &'static [LawKey] {
         match self {
             Law::Ugv(s) => s.keys,
@@ -93,12 +100,12 @@ impl Registry {
 
     /// Adds a UGV law.
     pub fn register_ugv(&mut self, name: &'static str, keys: &'static [LawKey], make: MakeUgv) {
-        self.register(Law::Ugv(Spec { name, keys, make }));
+        self.register(Law::Ugv(Spec { name, keys, messages: false, make }));
     }
 
     /// Adds a UAV law.
     pub fn register_uav(&mut self, name: &'static str, keys: &'static [LawKey], make: MakeUav) {
-        self.register(Law::Uav(Spec { name, keys, make }));
+        self.register(Law::Uav(Spec { name, keys, messages: false, make }));
     }
 
     /// The names of one kind's laws, in registration order.
@@ -139,6 +146,8 @@ impl Registry {
         for kind in [Kind::Ugv, Kind::Uav] {
             let name = controller(s, kind).to_string();
             let Some(law) = self.find(kind, &name) else { continue };
+            // a law that talks to its neighbours: the run relays messages
+            s.comm.messages |= law.messages();
             if law.keys().is_empty() {
                 continue;
             }
@@ -240,7 +249,7 @@ mod tests {
         let e = resolve(&["ugv.controller=\"dfn\""]).unwrap_err();
         assert_eq!(
             e.to_string(),
-            "p.toml: ugv.controller: \"dfn\": no such controller; allowed \"paper\", \"local\", \"dnf\""
+            "p.toml: ugv.controller: \"dfn\": no such controller; allowed \"paper\", \"local\", \"dnf\", \"consensus\""
         );
         let e = resolve(&["uav.controller=\"dnf\""]).unwrap_err();
         assert_eq!((e.key.as_str(), e.message.contains("\"paper\", \"local\"")), ("uav.controller", true), "{e}");

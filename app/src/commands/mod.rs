@@ -9,6 +9,7 @@ pub mod sweep;
 use cordon_agent::laws::Registry;
 use cordon_bus::args::load_model;
 use cordon_bus::process::Exit;
+use cordon_core::frame::AgentId;
 use cordon_core::model::Model;
 use std::path::Path;
 
@@ -20,7 +21,15 @@ pub fn model(path: &Path, seed: Option<u64>, mut set: Vec<String>) -> Result<Mod
     let mut m = load_model(path, &set).map_err(|e| Exit::Input(e.to_string()))?;
     // the laws and their own keys: only the agent crate's registry knows them
     let file = path.display().to_string();
-    Registry::builtin().resolve(&mut m.scenario, &file).map_err(|e| Exit::Input(e.to_string()))?;
+    let laws = Registry::builtin();
+    laws.resolve(&mut m.scenario, &file).map_err(|e| Exit::Input(e.to_string()))?;
+    // what only a built law can tell (run.decentralised with a law that needs the
+    // coordinator's globals): one agent of each kind, before anything starts
+    let shared = std::sync::Arc::new(m.clone());
+    for a in [AgentId::ugv(0), AgentId::uav(0)] {
+        cordon_agent::Agent::with_laws(&shared, a, &laws)
+            .map_err(|e| Exit::Input(cordon_core::scenario::ScenarioError { file: file.clone(), ..e }.to_string()))?;
+    }
     Ok(m)
 }
 

@@ -306,7 +306,7 @@ fn world(c: &Lockstep) -> Result<(), BenchError> {
         let w2 = mono_ns();
         let cpu_c = thread_cpu_ns();
         let wrong = (got.controls.iter().enumerate())
-            .filter(|(n, u)| u.is_some_and(|u| u != answer(&vehicle(tick, *n as u32, c.salt))))
+            .filter(|(n, u)| u.is_some_and(|u| u.value != answer(&vehicle(tick, *n as u32, c.salt))))
             .count() as u64;
         missing_total += got.missing.len() as u64;
         wrong_total += wrong;
@@ -399,7 +399,7 @@ fn agent(c: &Lockstep, id: u32) -> Result<(), BenchError> {
         std::hint::black_box(dummy_math(c.iters, v.pos.x));
         let publ = mono_ns();
         let u = answer(&v);
-        port.publish_control(&Control { tick, agent: me, value: V2::new(u[0], u[1]) })?;
+        port.publish_control(&Control { tick, agent: me, value: V2::new(u[0], u[1]), answer: Default::default() })?;
         let sent = mono_ns();
         if let Some(s) = c.slot(tick) {
             rec[s * AGENT_REC..(s + 1) * AGENT_REC].copy_from_slice(&[tick, seen, copied, globals, publ, sent]);

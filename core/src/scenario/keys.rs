@@ -170,6 +170,10 @@ section! {
         stop_on_detection: bool = (true) => any();
         /// CSV row every N ticks.
         log_every: u64 = (d::LOG_EVERY) => int(1, 1_000_000_000);
+        /// No decision and no sample of the coordinator's reaches an agent after the
+        /// assignment: the UGVs agree on the go, the UAVs switch the columns, the laws
+        /// need no globals (docs/laws.md "Decentralised decisions").
+        decentralised: bool = (false) => any();
     }
 }
 
@@ -300,6 +304,9 @@ section! {
         drop_prob: f64 = (0.0) => range(closed(0.0), closed(1.0));
         /// No neighbour farther than this is seen, m; inf = unlimited.
         range: f64 = (f64::INFINITY) => check::range(open(0.0), closed(f64::INFINITY));
+        /// Agents exchange neighbour messages (relayed by the world, one tick late):
+        /// set by a law that needs them and by `run.decentralised`.
+        messages: bool = (false) => any();
     }
 }
 

@@ -99,7 +99,7 @@ fn rogue(a: &Args) -> Result<(), Exit> {
                 port.globals(&g)
             }
             ("control", case) => {
-                let mut c = Control { tick, id: 0, dropped: 0, value: [1e3, 1e3] };
+                let mut c = Control { tick, id: 0, dropped: 0, value: [1e3, 1e3], ..Control::default() };
                 match case {
                     "unregistered" => {}
                     "bad-id" => c.id = fleet.len() as u32 + 7,
