@@ -72,6 +72,59 @@ impl Row {
     }
 }
 
+/// seeds.csv: the header, then one row per seed in the order given.
+pub fn seeds_csv(rows: &[Row]) -> String {
+    let mut csv = String::from(CSV_HEADER);
+    csv.push('\n');
+    for r in rows {
+        csv.push_str(&r.csv());
+        csv.push('\n');
+    }
+    csv
+}
+
+impl Row {
+    /// A row of seeds.csv read back. Exact: `f64`'s `Display` is the shortest text that
+    /// parses to the same bits (NaN and inf included), and the line must be the one
+    /// [`Row::csv`] writes of the row read (so `go_ratio`, which is derived, agrees too).
+    pub fn parse(line: &str) -> Result<Row, String> {
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != 16 {
+            return Err(format!("{} fields, expected 16 ({CSV_HEADER})", f.len()));
+        }
+        fn num<T: std::str::FromStr>(f: &[&str], i: usize) -> Result<T, String> {
+            let name = CSV_HEADER.split(',').nth(i).unwrap_or("?");
+            f[i].parse().map_err(|_| format!("{name} {:?}: not a number", f[i]))
+        }
+        let detected = match f[1] {
+            "true" => true,
+            "false" => false,
+            x => return Err(format!("detected {x:?}: expected true or false")),
+        };
+        let row = Row {
+            seed: num(&f, 0)?,
+            detected,
+            by: f[2].to_string(),
+            detection_time_s: num(&f, 3)?,
+            go_time_s: num(&f, 4)?,
+            go_lower_bound_s: num(&f, 5)?,
+            sweep_end_s: num(&f, 7)?,
+            columns_swept: num(&f, 8)?,
+            min_coverage: num(&f, 9)?,
+            min_sep_m: num(&f, 10)?,
+            shell_breaches: num(&f, 11)?,
+            assignment_total_m: num(&f, 12)?,
+            ugv_distance_m: num(&f, 13)?,
+            uav_distance_m: num(&f, 14)?,
+            ticks: num(&f, 15)?,
+        };
+        if row.csv() != line {
+            return Err("not as `cordon sweep` writes it (edited?)".into());
+        }
+        Ok(row)
+    }
+}
+
 /// Fly one seed (the model's scenario with `run.seed` replaced).
 pub fn one(model: &Model, seed: u64) -> Result<Row, RunError> {
     let mut s = model.scenario.clone();
@@ -199,6 +252,25 @@ pub fn aggregate(rows: &[Row]) -> Aggregate {
     }
 }
 
+/// What a sweep writes, from its rows in seed order: the one function behind both
+/// `cordon sweep` and `cordon sweep merge`, so a merged sweep is the same bytes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    /// seeds.csv.
+    pub csv: String,
+    /// aggregate.json.
+    pub json: String,
+    /// The markdown table (header and one row, each line ending in a newline).
+    pub table: String,
+}
+
+/// The [`Report`] of `rows` (seed order), labelled `label` in the table.
+pub fn report(label: &str, rows: &[Row]) -> Result<Report, serde_json::Error> {
+    let agg = aggregate(rows);
+    let (head, row) = markdown(label, &agg);
+    Ok(Report { csv: seeds_csv(rows), json: serde_json::to_string_pretty(&agg)?, table: format!("{head}\n{row}\n") })
+}
+
 /// The aggregate as a markdown table (one row).
 pub fn markdown(label: &str, a: &Aggregate) -> (String, String) {
     let head = "| run | seeds | go reached | detected | by ugv/uav | detection s p10/p50/p90 | go s p50 | go / bound p50 (p90) | min sep m | breaches | assignment m | UGV m | UAV m |\n| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |".to_string();
@@ -222,4 +294,60 @@ pub fn markdown(label: &str, a: &Aggregate) -> (String, String) {
         a.uav_distance_m_mean
     );
     (head, row)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(seed: u64) -> Row {
+        let even = seed.is_multiple_of(2);
+        Row {
+            seed,
+            detected: even,
+            by: if even { "uav".into() } else { String::new() },
+            detection_time_s: if even { 0.1 + 0.2 } else { f64::NAN },
+            go_time_s: 369.20000000000005,
+            go_lower_bound_s: -0.0,
+            sweep_end_s: f64::INFINITY,
+            columns_swept: 4,
+            min_coverage: f64::MIN_POSITIVE / 3.0,
+            min_sep_m: 1e300,
+            shell_breaches: u64::MAX,
+            assignment_total_m: f64::NEG_INFINITY,
+            ugv_distance_m: 1.0 / 3.0,
+            uav_distance_m: 0.0,
+            ticks: 11271,
+        }
+    }
+
+    #[test]
+    fn rows_read_back_bit_for_bit() {
+        for seed in [1, 2] {
+            let r = row(seed);
+            let back = Row::parse(&r.csv()).expect("parse");
+            let bits = |r: &Row| {
+                [r.detection_time_s, r.go_time_s, r.go_lower_bound_s, r.sweep_end_s, r.min_coverage, r.min_sep_m]
+                    .map(f64::to_bits)
+            };
+            assert_eq!(r.csv(), back.csv());
+            assert_eq!(bits(&r)[1..], bits(&back)[1..], "seed {seed}");
+            assert_eq!(r.detection_time_s.is_nan(), back.detection_time_s.is_nan());
+        }
+        let rows = [row(1), row(2)];
+        let back: Vec<Row> = seeds_csv(&rows).lines().skip(1).map(|l| Row::parse(l).expect("parse")).collect();
+        assert_eq!(report("x", &rows).expect("report"), report("x", &back).expect("report"));
+    }
+
+    #[test]
+    fn edited_or_short_rows_are_refused() {
+        let line = row(2).csv();
+        assert!(Row::parse(&line.replacen("2,true", "2,yes", 1)).is_err());
+        assert!(Row::parse(&line.replacen(",uav,", ",uav,x,", 1)).is_err());
+        // go_ratio is derived: a line whose ratio does not follow is not one cordon wrote
+        let mut f: Vec<&str> = line.split(',').collect();
+        f[6] = "2";
+        assert!(Row::parse(&f.join(",")).unwrap_err().contains("edited"));
+        assert!(Row::parse("").is_err());
+    }
 }

@@ -23,20 +23,12 @@ pub fn sweep(
     let start = Instant::now();
     let rows = sw::run(&m, &seeds, jobs, &|n| pb.set_position(n as u64)).map_err(|e| Exit::Run(e.to_string()))?;
     pb.finish_and_clear();
-    let mut csv = String::from(sw::CSV_HEADER);
-    csv.push('\n');
-    for r in &rows {
-        csv.push_str(&r.csv());
-        csv.push('\n');
-    }
-    cordon_record::output::write_atomic(&dir.join("seeds.csv"), csv.as_bytes())
+    let r = sw::report(&m.scenario.run.name, &rows).map_err(|e| Exit::Run(e.to_string()))?;
+    cordon_record::output::write_atomic(&dir.join("seeds.csv"), r.csv.as_bytes())
         .map_err(|e| Exit::Run(e.to_string()))?;
-    let agg = sw::aggregate(&rows);
-    let json = serde_json::to_string_pretty(&agg).map_err(|e| Exit::Run(e.to_string()))?;
-    cordon_record::output::write_atomic(&dir.join("aggregate.json"), json.as_bytes())
+    cordon_record::output::write_atomic(&dir.join("aggregate.json"), r.json.as_bytes())
         .map_err(|e| Exit::Run(e.to_string()))?;
-    let (head, row) = sw::markdown(&m.scenario.run.name, &agg);
-    println!("{head}\n{row}");
+    print!("{}", r.table);
     eprintln!(
         "{} seeds on {jobs} threads in {:.2} s; wrote {}/seeds.csv and aggregate.json",
         rows.len(),
