@@ -20,23 +20,9 @@ enum Cmd {
     /// Fly a scenario's whole mission and write the run directory.
     Run(run::RunArgs),
     /// Many seeds in process on every core: per-seed rows (CSV), aggregate (JSON) and a
-    /// markdown table on stdout.
-    Sweep {
-        /// Scenario file (TOML, see README "Scenario keys").
-        scenario: PathBuf,
-        /// Seeds, inclusive: A..B.
-        #[arg(long, default_value = "1..20")]
-        seeds: String,
-        /// Override a scenario key: section.key=value (TOML value syntax). Repeatable.
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
-        /// Worker threads [default: every core].
-        #[arg(long)]
-        jobs: Option<usize>,
-        /// Output directory [default: runs/sweep-<name>/].
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
+    /// markdown table on stdout. On a cluster: `--shard I/N` flies one slice of the seeds,
+    /// `cordon sweep merge` joins the slices into the same files (docs/cluster.md).
+    Sweep(sweep::SweepArgs),
     /// Remove whatever crashed runs left in /dev/shm, iceoryx2's root
     /// /dev/shm/cordon-iceoryx2 included (runs whose processes are all gone; a live
     /// run is never touched).
@@ -99,7 +85,7 @@ fn main() -> ExitCode {
         Cmd::Plot { run_dir } => files::plot(&run_dir),
         Cmd::Clean => clean::clean(),
         Cmd::Export { run_dir, format, every, out } => files::export(&run_dir, format, every, out),
-        Cmd::Sweep { scenario, seeds, set, jobs, out } => sweep::sweep(&scenario, &seeds, set, jobs, out),
+        Cmd::Sweep(a) => sweep::sweep(a),
         Cmd::Bench { args } => bench(&args),
     };
     match r {
