@@ -81,7 +81,12 @@ impl Agent {
     /// key of it is the scenario's error.
     pub fn with_laws(model: &Arc<Model>, agent: AgentId, laws: &Registry) -> Result<Self, ScenarioError> {
         let number = model.fleet().number(agent) as u32;
-        let perception = Perception::new(&model.scenario.comm, model.scenario.run.seed, number);
+        let comm = &model.scenario.comm;
+        let comm = match agent.kind {
+            Kind::Ugv => comm.clone(),
+            Kind::Uav => cordon_core::scenario::Comm { range: comm.uav_range, ..comm.clone() },
+        };
+        let perception = Perception::new(&comm, model.scenario.run.seed, number);
         let law = match agent.kind {
             Kind::Ugv => Control::Ugv(laws.ugv(model)?),
             Kind::Uav => Control::Uav(laws.uav(model)?),

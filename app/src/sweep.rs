@@ -25,6 +25,13 @@ pub struct Row {
     pub ugv_distance_m: f64,
     pub uav_distance_m: f64,
     pub ticks: u64,
+    /// Neighbour messages each live agent perceived per tick (0 without messages).
+    pub msgs_heard: f64,
+    /// p50 and p99 of the UGVs' relative phi_g estimate error (NaN: no estimates).
+    pub phi_error_p50: f64,
+    pub phi_error_p99: f64,
+    /// Samples of the coordinator's that reached an agent after the assignment.
+    pub coordinator_samples: u64,
 }
 
 /// Most seeds one command takes (a sweep keeps one row per seed).
@@ -46,12 +53,15 @@ pub fn parse_seeds(s: &str) -> Result<std::ops::RangeInclusive<u64>, String> {
     Ok(a..=b)
 }
 
-pub const CSV_HEADER: &str = "seed,detected,by,detection_time_s,go_time_s,go_lower_bound_s,go_ratio,sweep_end_s,columns_swept,min_coverage,min_sep_m,shell_breaches,assignment_total_m,ugv_distance_m,uav_distance_m,ticks";
+pub const CSV_HEADER: &str = "seed,detected,by,detection_time_s,go_time_s,go_lower_bound_s,go_ratio,sweep_end_s,columns_swept,min_coverage,min_sep_m,shell_breaches,assignment_total_m,ugv_distance_m,uav_distance_m,ticks,msgs_heard,phi_error_p50,phi_error_p99,coordinator_samples";
+
+/// Fields of a seeds.csv row.
+const FIELDS: usize = 20;
 
 impl Row {
     pub fn csv(&self) -> String {
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             self.seed,
             self.detected,
             self.by,
@@ -67,7 +77,11 @@ impl Row {
             self.assignment_total_m,
             self.ugv_distance_m,
             self.uav_distance_m,
-            self.ticks
+            self.ticks,
+            self.msgs_heard,
+            self.phi_error_p50,
+            self.phi_error_p99,
+            self.coordinator_samples
         )
     }
 }
@@ -89,8 +103,8 @@ impl Row {
     /// [`Row::csv`] writes of the row read (so `go_ratio`, which is derived, agrees too).
     pub fn parse(line: &str) -> Result<Row, String> {
         let f: Vec<&str> = line.split(',').collect();
-        if f.len() != 16 {
-            return Err(format!("{} fields, expected 16 ({CSV_HEADER})", f.len()));
+        if f.len() != FIELDS {
+            return Err(format!("{} fields, expected {FIELDS} ({CSV_HEADER})", f.len()));
         }
         fn num<T: std::str::FromStr>(f: &[&str], i: usize) -> Result<T, String> {
             let name = CSV_HEADER.split(',').nth(i).unwrap_or("?");
@@ -117,6 +131,10 @@ impl Row {
             ugv_distance_m: num(&f, 13)?,
             uav_distance_m: num(&f, 14)?,
             ticks: num(&f, 15)?,
+            msgs_heard: num(&f, 16)?,
+            phi_error_p50: num(&f, 17)?,
+            phi_error_p99: num(&f, 18)?,
+            coordinator_samples: num(&f, 19)?,
         };
         if row.csv() != line {
             return Err("not as `cordon sweep` writes it (edited?)".into());
@@ -149,6 +167,14 @@ pub fn one(model: &Model, seed: u64) -> Result<Row, RunError> {
         ugv_distance_m: x.ugv_distance_m,
         uav_distance_m: x.uav_distance_m,
         ticks: w.tick(),
+        msgs_heard: if x.exchange.agent_ticks == 0 {
+            0.0
+        } else {
+            x.exchange.heard as f64 / x.exchange.agent_ticks as f64
+        },
+        phi_error_p50: x.exchange.phi_error.quantile(0.5).unwrap_or(f64::NAN),
+        phi_error_p99: x.exchange.phi_error.quantile(0.99).unwrap_or(f64::NAN),
+        coordinator_samples: x.exchange.central.iter().map(|&c| u64::from(c)).sum(),
     })
 }
 
@@ -226,6 +252,16 @@ pub struct Aggregate {
     pub assignment_total_m_mean: f64,
     pub ugv_distance_m_mean: f64,
     pub uav_distance_m_mean: f64,
+    /// The smallest column coverage of any seed, and its p50 over seeds.
+    pub min_coverage: f64,
+    pub min_coverage_p50: f64,
+    /// Messages each live agent perceived per tick, mean over seeds.
+    pub msgs_heard_mean: f64,
+    /// p50 over seeds of each seed's p50 and p99 phi_g estimate error (NaN: none).
+    pub phi_error_p50: f64,
+    pub phi_error_p99: f64,
+    /// Samples of the coordinator's that reached an agent after the assignment, summed.
+    pub coordinator_samples: u64,
 }
 
 pub fn aggregate(rows: &[Row]) -> Aggregate {
@@ -249,6 +285,12 @@ pub fn aggregate(rows: &[Row]) -> Aggregate {
         assignment_total_m_mean: mean(&|r| r.assignment_total_m),
         ugv_distance_m_mean: mean(&|r| r.ugv_distance_m),
         uav_distance_m_mean: mean(&|r| r.uav_distance_m),
+        min_coverage: rows.iter().map(|r| r.min_coverage).fold(f64::INFINITY, f64::min),
+        min_coverage_p50: q3(&|r| r.min_coverage)[1],
+        msgs_heard_mean: mean(&|r| r.msgs_heard),
+        phi_error_p50: q3(&|r| r.phi_error_p50)[1],
+        phi_error_p99: q3(&|r| r.phi_error_p99)[1],
+        coordinator_samples: rows.iter().map(|r| r.coordinator_samples).sum(),
     }
 }
 
@@ -273,9 +315,14 @@ pub fn report(label: &str, rows: &[Row]) -> Result<Report, serde_json::Error> {
 
 /// The aggregate as a markdown table (one row).
 pub fn markdown(label: &str, a: &Aggregate) -> (String, String) {
-    let head = "| run | seeds | go reached | detected | by ugv/uav | detection s p10/p50/p90 | go s p50 | go / bound p50 (p90) | min sep m | breaches | assignment m | UGV m | UAV m |\n| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |".to_string();
+    let head = "| run | seeds | go reached | detected | by ugv/uav | detection s p10/p50/p90 | go s p50 | go / bound p50 (p90) | min sep m | breaches | assignment m | UGV m | UAV m | coverage min (p50) | msgs heard / agent / tick | phi_g error p50 / p99 | coordinator samples |\n| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |".to_string();
+    let phi = if a.phi_error_p50.is_finite() {
+        format!("{:.3} / {:.2}", a.phi_error_p50, a.phi_error_p99)
+    } else {
+        "–".to_string()
+    };
     let row = format!(
-        "| {label} | {} | {:.0} % | {:.0} % | {}/{} | {:.0}/{:.0}/{:.0} | {:.1} | {:.3} ({:.3}) | {:.1} | {} | {:.0} | {:.0} | {:.0} |",
+        "| {label} | {} | {:.0} % | {:.0} % | {}/{} | {:.0}/{:.0}/{:.0} | {:.1} | {:.3} ({:.3}) | {:.1} | {} | {:.0} | {:.0} | {:.0} | {:.4} ({:.4}) | {:.1} | {phi} | {} |",
         a.seeds,
         a.go_rate * 100.0,
         a.detection_rate * 100.0,
@@ -291,7 +338,11 @@ pub fn markdown(label: &str, a: &Aggregate) -> (String, String) {
         a.shell_breaches,
         a.assignment_total_m_mean,
         a.ugv_distance_m_mean,
-        a.uav_distance_m_mean
+        a.uav_distance_m_mean,
+        a.min_coverage,
+        a.min_coverage_p50,
+        a.msgs_heard_mean,
+        a.coordinator_samples
     );
     (head, row)
 }
@@ -318,6 +369,10 @@ mod tests {
             ugv_distance_m: 1.0 / 3.0,
             uav_distance_m: 0.0,
             ticks: 11271,
+            msgs_heard: 36.5,
+            phi_error_p50: f64::NAN,
+            phi_error_p99: 1e-3,
+            coordinator_samples: 7,
         }
     }
 

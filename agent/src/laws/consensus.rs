@@ -12,8 +12,9 @@
 //!
 //! ```text
 //! e_i  = sum_j a_ij (z_i - z_j)
-//! z_i <- z_i - alpha (z_i - r_i) - beta e_i - v_i        z_i(0) = r_i(0)
-//! v_i <- v_i + alpha beta e_i                            v_i(0) = 0
+//! z_i <- z_i - alpha (z_i - r_i) - b e_i - v_i           z_i(0) = r_i(0)
+//! v_i <- (1 - lambda) v_i + alpha b e_i                  v_i(0) = 0
+//! b    = beta / (1 + d)                                  (d = comm.delay_ticks)
 //! gamma^ = max(N z_i,gamma, gamma_i)     B^ = N z_i,B    (N = ugv.count)
 //! u_i  = sat_vmax(-K L grad_i phi(gamma^, B_b))          the paper's law
 //! ```
@@ -66,6 +67,13 @@ const KEYS: &[LawKey] = &[
         hi: Bound::Closed(1.0, None),
     },
     LawKey {
+        name: "lambda",
+        doc: "lambda, the leak of the estimator's integral state, per tick (forgets the bias of asymmetric links)",
+        default: 0.001,
+        lo: Bound::Closed(0.0, None),
+        hi: Bound::Closed(1.0, None),
+    },
+    LawKey {
         name: "own_barrier",
         doc: "1: the barrier uses the agent's own B_i; 0: the estimate of the global B",
         default: 1.0,
@@ -81,7 +89,10 @@ fn make(c: &LawCtx) -> Box<dyn UgvLaw> {
         max_speed: c.model.scenario.ugv.max_speed,
         n: c.model.n_ugv() as f64,
         alpha: c.keys.get("alpha"),
-        beta: c.keys.get("beta"),
+        // a message is a tick old when it arrives, plus the delay: a smaller step keeps
+        // the delayed iteration stable
+        beta: c.keys.get("beta") / (1.0 + f64::from(c.model.scenario.comm.delay_ticks)),
+        lambda: c.keys.get("lambda"),
         own_barrier: c.keys.get("own_barrier") >= 0.5,
         est: None,
         degree: 0,
@@ -104,7 +115,9 @@ pub struct Consensus {
     /// N.
     n: f64,
     alpha: f64,
+    /// b, the consensus step actually used.
     beta: f64,
+    lambda: f64,
     own_barrier: bool,
     est: Option<Estimate>,
     degree: usize,
@@ -131,9 +144,11 @@ impl UgvLaw for Consensus {
             .map(|m| (Estimate { z: [m[0], m[1]], v: [m[2], m[3]] }, m[4]))
             .collect();
         let mut est = self.est.unwrap_or(Estimate { z: r, v: [0.0; 2] });
-        let d_i = near.len() as f64;
+        // the degree i sent last tick, as j's is the one j sent: both sides of a link
+        // weigh it alike (a_ij = a_ji), so the sum of v stays 0 on symmetric links
+        let d_i = self.degree as f64;
         let mut e = [0.0; 2];
-        for (other, d_j) in &near {
+        for (other, d_j) in near.iter().filter(|_| self.est.is_some()) {
             let a = 1.0 / (1.0 + d_i.max(*d_j));
             for (k, e) in e.iter_mut().enumerate() {
                 *e += a * (est.z[k] - other.z[k]);
@@ -141,7 +156,7 @@ impl UgvLaw for Consensus {
         }
         for k in 0..2 {
             let z = est.z[k] - self.alpha * (est.z[k] - r[k]) - self.beta * e[k] - est.v[k];
-            est.v[k] += self.alpha * self.beta * e[k];
+            est.v[k] = (1.0 - self.lambda) * est.v[k] + self.alpha * self.beta * e[k];
             est.z[k] = z;
         }
         self.est = Some(est);
@@ -188,6 +203,7 @@ mod tests {
             n: m.n_ugv() as f64,
             alpha: 0.05,
             beta: 0.5,
+            lambda: 0.001,
             own_barrier: true,
             est: None,
             degree: 0,

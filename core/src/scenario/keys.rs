@@ -304,6 +304,9 @@ section! {
         drop_prob: f64 = (0.0) => range(closed(0.0), closed(1.0));
         /// No neighbour farther than this is seen, m; inf = unlimited.
         range: f64 = (f64::INFINITY) => check::range(open(0.0), closed(f64::INFINITY));
+        /// What a UAV sees of the other UAVs: none farther than this, m (air-to-air links
+        /// reach farther than ground ones); default `comm.range`.
+        uav_range: f64 = (range) => check::range(open(0.0), closed(f64::INFINITY));
         /// Agents exchange neighbour messages (relayed by the world, one tick late):
         /// set by a law that needs them and by `run.decentralised`.
         messages: bool = (false) => any();
