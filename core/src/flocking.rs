@@ -63,13 +63,31 @@ pub struct FlockParams {
     pub cruise_speed: f64,
     /// kappa, lateral gain [1/s].
     pub lateral_gain: f64,
+    /// tau, lateral lookahead [s] (0: the paper's l_k; see [`guidance`]).
+    pub lateral_lookahead: f64,
     /// |w| limit [m/s^2]; infinite when unset.
     pub max_accel: f64,
 }
 
-/// l_k(y) = ( sat_V(kappa (c_k - mean_x(y))), s_k V ) — the same for every UAV.
-pub fn guidance(centre_x: f64, direction: f64, mean_x: f64, p: &FlockParams) -> V2 {
-    let lateral = (p.lateral_gain * (centre_x - mean_x)).clamp(-p.cruise_speed, p.cruise_speed);
+/// l_k, the same for every UAV:
+///
+/// ```text
+/// l_k(y, ydot) = ( sat_V(kappa (c_k - mean_x(y) - tau mean_x(ydot))), s_k V )
+/// ```
+///
+/// `mean_x`, `mean_vx`: the UAVs' mean x [m] and mean x velocity [m/s]; kappa [1/s],
+/// tau [s], V [m/s]; `centre_x` is c_k [m]. With tau = 0 this is the paper's l_k
+/// (section III-E, unnumbered; DESIGN 2.3).
+///
+/// Deviation (docs/laws.md "UAV guidance: the entry-edge correction"): the lateral
+/// error is the one predicted tau seconds ahead. With w's velocity-matching gain 1/2
+/// (section III-D) the formation's mean x obeys, out of saturation,
+/// `xddot = 1/2 kappa (c_k - x) - 1/2 (1 + kappa tau) xdot`: damping ratio
+/// `(1 + kappa tau) / (2 sqrt(2 kappa))`, 0.35 for the paper's tau = 0 at kappa = 1 /s
+/// (the 375 m move after a turn overshoots by tens of metres), 0.88 for tau = 1.5 s.
+pub fn guidance(centre_x: f64, direction: f64, mean_x: f64, mean_vx: f64, p: &FlockParams) -> V2 {
+    let predicted = mean_x + p.lateral_lookahead * mean_vx;
+    let lateral = (p.lateral_gain * (centre_x - predicted)).clamp(-p.cruise_speed, p.cruise_speed);
     V2::new(lateral, direction * p.cruise_speed)
 }
 
@@ -118,6 +136,7 @@ mod tests {
             nav: NavParams { length_unit: 25.0, shell: Shell::new(50.0, 20.0, 25.0), k: 4.0, gain: 0.5 },
             cruise_speed: 60.0,
             lateral_gain: 0.5,
+            lateral_lookahead: 0.0,
             max_accel: f64::INFINITY,
         }
     }
@@ -177,7 +196,7 @@ mod tests {
         let p = params();
         let f = Formation::line(3, 125.0);
         let pos = vec![V2::new(-125.0, 0.0), V2::new(0.0, 0.0), V2::new(125.0, 0.0)];
-        let l = guidance(0.0, 1.0, 0.0, &p);
+        let l = guidance(0.0, 1.0, 0.0, 0.0, &p);
         let vel = vec![l; 3];
         for i in 0..3 {
             let nb = neighbour_terms(i, pos[i], pos.iter().copied().enumerate(), &p.nav.shell, 25.0);
@@ -192,7 +211,17 @@ mod tests {
     #[test]
     fn guidance_saturates_laterally() {
         let p = params();
-        assert_eq!(guidance(1000.0, -1.0, 0.0, &p), V2::new(60.0, -60.0));
-        assert_eq!(guidance(10.0, 1.0, 0.0, &p), V2::new(5.0, 60.0));
+        assert_eq!(guidance(1000.0, -1.0, 0.0, 0.0, &p), V2::new(60.0, -60.0));
+        assert_eq!(guidance(10.0, 1.0, 0.0, 0.0, &p), V2::new(5.0, 60.0));
+    }
+
+    #[test]
+    fn the_lookahead_steers_on_the_predicted_lateral_error() {
+        let p = FlockParams { lateral_lookahead: 1.5, ..params() };
+        // 10 m west of the centreline, closing at 4 m/s: 1.5 s ahead it is 4 m short.
+        assert_eq!(guidance(10.0, 1.0, 0.0, 4.0, &p), V2::new(2.0, 60.0));
+        // On the centreline but drifting east at 2 m/s: steer back west.
+        assert_eq!(guidance(0.0, -1.0, 0.0, 2.0, &p), V2::new(-1.5, -60.0));
+        assert_eq!(guidance(0.0, 1.0, 0.0, -1000.0, &p).x, 60.0);
     }
 }

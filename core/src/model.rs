@@ -44,6 +44,7 @@ impl Model {
             },
             cruise_speed: a.cruise_speed,
             lateral_gain: a.lateral_gain,
+            lateral_lookahead: a.lateral_lookahead,
             max_accel: a.max_accel,
         };
         let formation = Formation::line(a.count as usize, a.formation_spacing);

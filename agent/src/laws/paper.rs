@@ -92,7 +92,8 @@ impl UavLaw for PaperUav {
             (pos[s.id], vel[s.id], visible[s.id]) = (s.vehicle.pos, s.vehicle.vel, true);
         }
         let mean_x = mean(seen.iter().map(|s| s.vehicle.pos)).x;
-        let l = guidance(sweep.centre_x, sweep.direction, mean_x, &m.uav);
+        let mean_vx = mean(seen.iter().map(|s| s.vehicle.vel)).x;
+        let l = guidance(sweep.centre_x, sweep.direction, mean_x, mean_vx, &m.uav);
         let lu = m.uav.nav.length_unit;
         let nb = neighbour_terms(x.id, x.me.pos, seen.iter().map(|s| (s.id, s.vehicle.pos)), &m.uav.nav.shell, lu);
         // Formation edges to vehicles this agent cannot see drop out of its terms.

@@ -34,6 +34,7 @@ pub mod defaults {
     pub const UGV_INIT_RADIUS: f64 = 4500.0;
     pub const UAV_CRUISE_SPEED: f64 = 60.0;
     pub const UAV_LATERAL_GAIN: f64 = 1.0;
+    pub const UAV_LATERAL_LOOKAHEAD: f64 = 1.5;
     pub const UAV_TURN_MARGIN: f64 = 400.0;
     pub const UAV_SENSING_ZONE: f64 = 50.0;
     pub const UAV_PROTECTED_RADIUS: f64 = 20.0;
@@ -245,6 +246,10 @@ section! {
         cruise_speed: f64 = (d::UAV_CRUISE_SPEED) => range(open(0.0), closed(1e4));
         /// kappa, 1/s.
         lateral_gain: f64 = (d::UAV_LATERAL_GAIN) => range(open(0.0), closed(100.0));
+        /// tau, s: the lateral error l_k steers on is the one predicted tau ahead from
+        /// the mean lateral velocity (docs/laws.md "UAV guidance: the entry-edge
+        /// correction"); 0 is the paper's l_k.
+        lateral_lookahead: f64 = (d::UAV_LATERAL_LOOKAHEAD) => range(closed(0.0), closed(100.0));
         /// m of C_k: how far past the edge before the next column, m.
         turn_margin: f64 = (d::UAV_TURN_MARGIN) => range(closed(0.0), closed(MAX_LEN));
         /// eps of the UAV shell, m.
