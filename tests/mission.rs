@@ -22,7 +22,7 @@ fn check_full_mission(motion: &[&str]) -> Vec<String> {
         assert!(m.min_ugv_separation_m > 100.0, "seed {seed}");
         assert_eq!(m.columns_swept, 4, "seed {seed}: columns swept");
         for (k, c) in m.coverage.iter().enumerate() {
-            assert!(*c >= 0.99, "seed {seed}: column {} coverage {c}", k + 1);
+            assert!(*c >= 0.999, "seed {seed}: column {} coverage {c} (issue 11: >= 99.9 %)", k + 1);
         }
         let d: &Detection =
             m.detection.as_ref().unwrap_or_else(|| panic!("seed {seed} {motion:?}: target not detected"));

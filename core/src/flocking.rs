@@ -10,6 +10,7 @@
 
 use crate::geometry::{saturate, V2};
 use crate::navigation::{grad_phi, NavParams, NavTerms, Neighbourhood};
+use crate::switching::Switching;
 
 /// Formation graph E with desired relative vectors `c_ij = y_i - y_j` (metres);
 /// undirected: `c_ji = -c_ij`.
@@ -65,6 +66,9 @@ pub struct FlockParams {
     pub lateral_gain: f64,
     /// tau, lateral lookahead [s] (0: the paper's l_k; see [`guidance`]).
     pub lateral_lookahead: f64,
+    /// Steer for the next column once the footprints have left this one (false: at the
+    /// switch, the paper's; see [`lateral_centre`]).
+    pub early_lateral: bool,
     /// |w| limit [m/s^2]; infinite when unset.
     pub max_accel: f64,
 }
@@ -76,8 +80,8 @@ pub struct FlockParams {
 /// ```
 ///
 /// `mean_x`, `mean_vx`: the UAVs' mean x [m] and mean x velocity [m/s]; kappa [1/s],
-/// tau [s], V [m/s]; `centre_x` is c_k [m]. With tau = 0 this is the paper's l_k
-/// (section III-E, unnumbered; DESIGN 2.3).
+/// tau [s], V [m/s]; `centre_x` is c_k [m] ([`lateral_centre`]). With tau = 0 this is
+/// the paper's l_k (section III-E, unnumbered; DESIGN 2.3).
 ///
 /// Deviation (docs/laws.md "UAV guidance: the entry-edge correction"): the lateral
 /// error is the one predicted tau seconds ahead. With w's velocity-matching gain 1/2
@@ -89,6 +93,34 @@ pub fn guidance(centre_x: f64, direction: f64, mean_x: f64, mean_vx: f64, p: &Fl
     let predicted = mean_x + p.lateral_lookahead * mean_vx;
     let lateral = (p.lateral_gain * (centre_x - predicted)).clamp(-p.cruise_speed, p.cruise_speed);
     V2::new(lateral, direction * p.cruise_speed)
+}
+
+/// The centreline x [m] l_k steers for while column k (1-based) is swept: c_k, or, with
+/// `early_lateral`, c_{k+1} as soon as the footprint (side `footprint` [m]) of every UAV
+/// in `ys` (their y [m]) lies wholly past column k's exit edge y_edge_k (DESIGN 2.4).
+///
+/// Deviation (docs/laws.md "UAV guidance: the entry-edge correction"): in the paper,
+/// l_k takes c_{k+1} together with s_{k+1} when C_k > 0 (section III-E). The move of one
+/// column width then has only the along-track turn's time to settle before the
+/// footprints are back at the entry edge: 9.5 s with the paper scenario's 400 m margin
+/// at 60 m/s, while 375 m take at least 9.0 s under w's velocity loop (gain 1/2,
+/// |l_x| <= V). Starting it when the footprints leave column k gives it the margin less
+/// half a footprint more (5.6 s there). C_k, the phase and s_k are unchanged.
+pub fn lateral_centre(
+    switching: &Switching,
+    k: u32,
+    ys: impl IntoIterator<Item = f64>,
+    footprint: f64,
+    p: &FlockParams,
+) -> f64 {
+    let col = &switching.columns[(k - 1) as usize];
+    let next = switching.columns.get(k as usize);
+    match next {
+        Some(n) if p.early_lateral && ys.into_iter().all(|y| col.direction * (y - col.y_edge) > 0.5 * footprint) => {
+            n.centre_x
+        }
+        _ => col.centre_x,
+    }
 }
 
 /// UAV i's acceleration w_i (DESIGN 2.3).
@@ -128,8 +160,11 @@ pub fn uav_accel(
 mod tests {
     use super::*;
     use crate::collision::Shell;
+    use crate::coverage::Coverage;
     use crate::navigation::{global_log_beta, neighbour_terms, phi};
+    use crate::partition::{Layout, Partition};
     use crate::rng::{Rng, Stream};
+    use crate::switching::{mean, Phase};
 
     fn params() -> FlockParams {
         FlockParams {
@@ -137,6 +172,7 @@ mod tests {
             cruise_speed: 60.0,
             lateral_gain: 0.5,
             lateral_lookahead: 0.0,
+            early_lateral: false,
             max_accel: f64::INFINITY,
         }
     }
@@ -223,5 +259,61 @@ mod tests {
         // On the centreline but drifting east at 2 m/s: steer back west.
         assert_eq!(guidance(0.0, -1.0, 0.0, 2.0, &p), V2::new(-1.5, -60.0));
         assert_eq!(guidance(0.0, 1.0, 0.0, -1000.0, &p).x, 60.0);
+    }
+
+    /// The paper scenario's UAVs (scenarios/paper.toml) flying column 1's second half,
+    /// the turn and column 2 (central terms, the world's integrator): column 2's
+    /// coverage and the formation's mean lateral error when its footprints reach
+    /// column 2's entry edge (y_max).
+    fn fly_the_turn(lateral_lookahead: f64, early_lateral: bool) -> (f64, f64) {
+        let part =
+            Partition::new(Layout::Columns { columns: 4, width: 375.0, height: 1500.0, spacing: 300.0 }).unwrap();
+        let sw = Switching::new(&part, 400.0, 1e-3);
+        let p = FlockParams { lateral_gain: 1.0, lateral_lookahead, early_lateral, ..params() };
+        let (fw, dt, lu) = (125.0, 0.05, p.nav.length_unit);
+        let f = Formation::line(3, 125.0);
+        let c1 = sw.columns[0].centre_x;
+        let mut pos: Vec<V2> = (0..3).map(|i| V2::new(c1 + 125.0 * (i as f64 - 1.0), 0.0)).collect();
+        let mut vel = vec![V2::new(0.0, 60.0); 3];
+        let mut cov = Coverage::new(&part.columns[1..2]);
+        let (mut phase, mut entry_error) = (Phase::Sweep(1), None);
+        let alive = [true; 3];
+        while phase != Phase::Sweep(3) {
+            let Phase::Sweep(k) = phase else { unreachable!() };
+            let col = &sw.columns[(k - 1) as usize];
+            let (m, mv) = (mean(pos.iter().copied()), mean(vel.iter().copied()));
+            if k == 2 && entry_error.is_none() && m.y - 0.5 * fw <= part.columns[1].y_max {
+                entry_error = Some((m.x - col.centre_x).abs());
+            }
+            let (log_beta, breaches) = global_log_beta(&pos, &alive, &p.nav.shell, lu);
+            assert_eq!(breaches, 0);
+            let global = NavTerms { gamma: f.gamma(&pos, lu, None), log_beta, breaches };
+            let centre = lateral_centre(&sw, k, pos.iter().map(|q| q.y), fw, &p);
+            let l = guidance(centre, col.direction, m.x, mv.x, &p);
+            let w: Vec<V2> = (0..3)
+                .map(|i| {
+                    let nb = neighbour_terms(i, pos[i], pos.iter().copied().enumerate(), &p.nav.shell, lu);
+                    uav_accel(i, &pos, &vel, &f, &nb, Some(&global), l, &p)
+                })
+                .collect();
+            for i in 0..3 {
+                cov.mark(pos[i], fw);
+                vel[i] += w[i] * dt;
+                pos[i] += vel[i] * dt;
+            }
+            phase = sw.next(phase, 0.0, true, mean(pos.iter().copied()).y);
+        }
+        (cov.fractions()[0], entry_error.unwrap())
+    }
+
+    #[test]
+    fn the_formation_enters_the_next_column_on_its_centreline() {
+        // The paper's l_k (tau = 0, lateral move at the switch) overshoots the 375 m move
+        // and leaves a sliver at the entry edge (docs/experiments.md "Sweep coverage").
+        let (paper, paper_error) = fly_the_turn(0.0, false);
+        assert!(paper < 0.999 && paper_error > 20.0, "paper: coverage {paper}, entry error {paper_error} m");
+        let (ours, error) = fly_the_turn(1.5, true);
+        assert!(error < 1.0, "mean lateral error {error} m at the entry edge");
+        assert!(ours >= 0.9999, "column 2 coverage {ours}");
     }
 }

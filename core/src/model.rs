@@ -45,6 +45,7 @@ impl Model {
             cruise_speed: a.cruise_speed,
             lateral_gain: a.lateral_gain,
             lateral_lookahead: a.lateral_lookahead,
+            early_lateral: a.early_lateral,
             max_accel: a.max_accel,
         };
         let formation = Formation::line(a.count as usize, a.formation_spacing);

@@ -8,10 +8,10 @@
 use std::borrow::Cow;
 use std::sync::Arc;
 
-use cordon_core::flocking::{guidance, uav_accel, Formation};
+use cordon_core::flocking::{guidance, lateral_centre, uav_accel, Formation};
 use cordon_core::model::Model;
 use cordon_core::navigation::{neighbour_terms, ugv_velocity, NavMode, NavTerms};
-use cordon_core::switching::mean;
+use cordon_core::switching::{mean, Phase};
 use cordon_core::V2;
 
 use super::{Law, LawCtx, Spec, UavInput, UavLaw, UgvInput, UgvLaw};
@@ -93,7 +93,14 @@ impl UavLaw for PaperUav {
         }
         let mean_x = mean(seen.iter().map(|s| s.vehicle.pos)).x;
         let mean_vx = mean(seen.iter().map(|s| s.vehicle.vel)).x;
-        let l = guidance(sweep.centre_x, sweep.direction, mean_x, mean_vx, &m.uav);
+        let centre_x = match phase {
+            Phase::Sweep(k) => {
+                let ys = seen.iter().map(|s| s.vehicle.pos.y);
+                lateral_centre(&m.switching, k, ys, m.scenario.uav.footprint_width, &m.uav)
+            }
+            _ => sweep.centre_x,
+        };
+        let l = guidance(centre_x, sweep.direction, mean_x, mean_vx, &m.uav);
         let lu = m.uav.nav.length_unit;
         let nb = neighbour_terms(x.id, x.me.pos, seen.iter().map(|s| (s.id, s.vehicle.pos)), &m.uav.nav.shell, lu);
         // Formation edges to vehicles this agent cannot see drop out of its terms.

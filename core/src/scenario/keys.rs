@@ -250,6 +250,10 @@ section! {
         /// the mean lateral velocity (docs/laws.md "UAV guidance: the entry-edge
         /// correction"); 0 is the paper's l_k.
         lateral_lookahead: f64 = (d::UAV_LATERAL_LOOKAHEAD) => range(closed(0.0), closed(100.0));
+        /// Steer for the next column's centreline as soon as every footprint has left
+        /// the column being swept (docs/laws.md "UAV guidance: the entry-edge
+        /// correction"); false: at the switch C_k > 0, the paper's.
+        early_lateral: bool = (true) => any();
         /// m of C_k: how far past the edge before the next column, m.
         turn_margin: f64 = (d::UAV_TURN_MARGIN) => range(closed(0.0), closed(MAX_LEN));
         /// eps of the UAV shell, m.
