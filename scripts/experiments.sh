@@ -15,51 +15,46 @@ out=docs/experiments.md
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
-row() { # label, then --set arguments
+row() { # label, then --set arguments (seeds: $seeds, or $row_seeds when set)
   local label=$1; shift
   local sets=(--set run.stop_on_detection=false)
   for kv in "$@"; do sets+=(--set "$kv"); done
-  "$bin/cordon" sweep scenarios/paper.toml --seeds "$seeds" "${sets[@]}" --out "$tmp/$label" 2>/dev/null | tail -n 1 | sed "s/| paper |/| $label |/"
+  "$bin/cordon" sweep scenarios/paper.toml --seeds "${row_seeds:-$seeds}" "${sets[@]}" --out "$tmp/$label" 2>/dev/null | tail -n 1 | sed "s/| paper |/| $label |/"
 }
 header() {
   "$bin/cordon" sweep scenarios/paper.toml --seeds 1..1 --out "$tmp/h" 2>/dev/null | head -n 2
 }
 
 laws() { # the control laws (docs/laws.md), each plain and under the comm knobs
-  echo "## Control laws: paper, local, dnf (docs/laws.md)"
+  local central=${LAW_SEEDS:-1..50} dec=${DEC_SEEDS:-1..100}
+  local knobs="comm.delay_ticks=5 comm.drop_prob=0.3"
+  local dec_law
+  echo "## Control laws: paper, local, dnf, consensus; central and decentralised (docs/laws.md)"
   echo
   header
+  row_seeds=$central
   for law in paper local dnf; do
     row "$law" ugv.controller=\"$law\"
-    row "$law, delay 5 + drop 0.3" ugv.controller=\"$law\" comm.delay_ticks=5 comm.drop_prob=0.3
+    [ "$law" = local ] && continue # 6 % reach the go whatever the knobs (earlier runs)
+    row "$law, delay 5 + drop 0.3" ugv.controller=\"$law\" $knobs
     row "$law, range 600 m" ugv.controller=\"$law\" comm.range=600.0
   done
+  row_seeds=$dec
+  for law in dnf consensus; do
+    dec_law=(run.decentralised=true ugv.controller=\"$law\" uav.controller=\"local\")
+    row "$law, decentralised" "${dec_law[@]}"
+    row "$law, decentralised, delay 5 + drop 0.3" "${dec_law[@]}" $knobs
+    row "$law, decentralised, range 600 m" "${dec_law[@]}" comm.range=600.0
+    row "$law, decentralised, range 600 m, UAVs unlimited" "${dec_law[@]}" comm.range=600.0 comm.uav_range=inf
+  done
+  unset row_seeds
   echo
-  echo "Made by \`LAWS_ONLY=1 scripts/experiments.sh\`; each row is \`cordon sweep scenarios/paper.toml"
-  echo "--seeds 1..50 --set run.stop_on_detection=false --set ugv.controller='\"LAW\"'\` with, for the"
-  echo "knobs, \`--set comm.delay_ticks=5 --set comm.drop_prob=0.3\` or \`--set comm.range=600.0\`."
-  echo
-  echo "\`ugv.controller\` chooses the UGV law (\`uav.controller\` stays \`paper\`, central); \`paper\` is the"
-  echo "central law (\`comm.nav = \"central\"\`), \`local\` the paper law on the agent's own gamma_i and"
-  echo "B_i, \`dnf\` the decentralised navigation function of docs/laws.md (own goal, neighbours within"
-  echo "the sensing zone and their goals, no globals). The go is still decided centrally on the"
-  echo "global phi_g."
-  echo
-  echo "- \`dnf\` reaches the go in 50 of 50 seeds with no shell breach, go / bound 1.007 (p90 1.012),"
-  echo "  where \`local\` reaches it in 6 %. Under a 5-tick delay and 30 % drops it still reaches it in"
-  echo "  every seed, at 1.047 (1.093): faster than the central law under the same knobs, 1.183"
-  echo "  (1.281), whose exact globals are paired with stale neighbour terms. Its minimum separation"
-  echo "  is thin, 109-114 m against R = 100 m (the central law keeps 186 m), and its UGVs drive 8 %"
-  echo "  less (91 km against 100 km)."
-  echo "- \`comm.range\` acts on the UAVs too: at 600 m the UAVs, which start up to 6 km apart, lose"
-  echo "  their formation edges and the smallest column coverage (\`min_coverage\` in the sweep's"
-  echo "  seeds.csv) falls to 0.37 (p50 over seeds) with any UGV law. The UGV laws do not notice"
-  echo "  (their neighbours are within eps = 200 m): dnf's go and UGV distance are those without"
-  echo "  the range. In seed 48 dnf's UGVs do not cross the target (the paper law's found it at"
-  echo "  286 s) and the broken sweep misses it: 98 % detected."
-  echo "- \`local\` here is the UGV law only; the UAVs stay central, so its UAV distance differs from"
-  echo "  \`comm.nav = \"local\"\` (2743 m, where the UAVs are local too); the UGV numbers are the same."
-  echo "  The \`paper\` row is the \`central\` row above, number for number."
+  echo "Made by \`LAWS_ONLY=1 scripts/experiments.sh\` ($(nproc) cores); each row is \`cordon sweep scenarios/paper.toml"
+  echo "--seeds A..B --set run.stop_on_detection=false --set ugv.controller='\"LAW\"'\` with, for the"
+  echo "knobs, \`--set comm.delay_ticks=5 --set comm.drop_prob=0.3\` or \`--set comm.range=600.0\`; the"
+  echo "decentralised rows add \`--set run.decentralised=true --set uav.controller='\"local\"'\` (and"
+  echo "\`--set comm.uav_range=inf\` where the UAVs are unlimited). Seeds: $central for the central go, $dec"
+  echo "decentralised (the \"seeds\" column)."
   echo
 }
 

@@ -96,6 +96,9 @@ fn make(c: &LawCtx) -> Box<dyn UgvLaw> {
         own_barrier: c.keys.get("own_barrier") >= 0.5,
         est: None,
         degree: 0,
+        tick: 0,
+        history: std::collections::VecDeque::new(),
+        keep: c.model.scenario.comm.delay_ticks as usize + crate::perception::LOOKBACK + 3,
         phi: -1.0,
     })
 }
@@ -121,8 +124,26 @@ pub struct Consensus {
     own_barrier: bool,
     est: Option<Estimate>,
     degree: usize,
+    /// The tick of the last step.
+    tick: u64,
+    /// Its own (tick, z, degree) of the latest ticks, for like-aged differences.
+    history: std::collections::VecDeque<(u64, [f64; 2], f64)>,
+    /// How many ticks it keeps: as far back as a perceived message can be.
+    keep: usize,
     /// The estimate of phi_g of the last tick.
     phi: f64,
+}
+
+impl Consensus {
+    /// Its own z and degree after its step of tick `s` (a neighbour's message time).
+    fn own_at(&self, s: f64) -> Option<([f64; 2], f64)> {
+        let first = self.history.front()?.0 as f64;
+        let i = s - first;
+        if !(i >= 0.0) || i.fract() != 0.0 {
+            return None;
+        }
+        self.history.get(i as usize).filter(|h| h.0 as f64 == s).map(|h| (h.1, h.2))
+    }
 }
 
 impl UgvLaw for Consensus {
@@ -136,22 +157,24 @@ impl UgvLaw for Consensus {
         let err = (x.me.pos - x.goal) / lu;
         let r = [err.norm_squared(), 0.5 * nb.log_beta];
         // neighbours: the UGVs perceived (within comm.range) that sent a message
-        let near: Vec<(Estimate, f64)> = x
+        let near: Vec<([f64; 2], f64, f64)> = x
             .seen
             .iter()
             .filter(|s| s.id != x.id)
             .filter_map(|s| s.msg)
-            .map(|m| (Estimate { z: [m[0], m[1]], v: [m[2], m[3]] }, m[4]))
+            .map(|m| ([m[0], m[1]], m[4], m[5]))
             .collect();
         let mut est = self.est.unwrap_or(Estimate { z: r, v: [0.0; 2] });
-        // the degree i sent last tick, as j's is the one j sent: both sides of a link
-        // weigh it alike (a_ij = a_ji), so the sum of v stays 0 on symmetric links
-        let d_i = self.degree as f64;
+        // Like-aged differences: j's estimate of tick s (its message may be stale by the
+        // delay and by drops) against this agent's own of the same tick, and the
+        // degrees both sent that tick, so that a_ij = a_ji and the terms of a link cancel
+        // in the sum of v (exactly on links without drops).
         let mut e = [0.0; 2];
-        for (other, d_j) in near.iter().filter(|_| self.est.is_some()) {
+        for (z_j, d_j, s_j) in near.iter().filter(|_| self.est.is_some()) {
+            let (z_i, d_i) = self.own_at(*s_j).unwrap_or((est.z, self.degree as f64));
             let a = 1.0 / (1.0 + d_i.max(*d_j));
             for (k, e) in e.iter_mut().enumerate() {
-                *e += a * (est.z[k] - other.z[k]);
+                *e += a * (z_i[k] - z_j[k]);
             }
         }
         for k in 0..2 {
@@ -161,6 +184,11 @@ impl UgvLaw for Consensus {
         }
         self.est = Some(est);
         self.degree = near.len();
+        self.tick = x.tick;
+        self.history.push_back((x.tick, est.z, self.degree as f64));
+        while self.history.len() > self.keep {
+            self.history.pop_front();
+        }
         let gamma = (self.n * est.z[0]).max(r[0]);
         let log_beta = (self.n * est.z[1]).min(0.0);
         self.phi = phi(gamma, log_beta, self.nav.k);
@@ -171,7 +199,7 @@ impl UgvLaw for Consensus {
 
     fn message(&self) -> [f64; LAW_WORDS] {
         let e = self.est.unwrap_or(Estimate { z: [0.0; 2], v: [0.0; 2] });
-        [e.z[0], e.z[1], e.v[0], e.v[1], self.degree as f64, 0.0]
+        [e.z[0], e.z[1], e.v[0], e.v[1], self.degree as f64, self.tick as f64]
     }
 
     fn phi_estimate(&self) -> Option<f64> {
@@ -207,6 +235,9 @@ mod tests {
             own_barrier: true,
             est: None,
             degree: 0,
+            tick: 0,
+            history: std::collections::VecDeque::new(),
+            keep: 40,
             phi: -1.0,
         }
     }
