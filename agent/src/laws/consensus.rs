@@ -231,7 +231,7 @@ mod tests {
             n: m.n_ugv() as f64,
             alpha: 0.05,
             beta: 0.5,
-            lambda: 0.001,
+            lambda: 0.0,
             own_barrier: true,
             est: None,
             degree: 0,
@@ -244,10 +244,9 @@ mod tests {
 
     /// A connected line of 38 UGVs, still, each its own goal error: every agent's
     /// estimate of the global gamma and B converges to the coordinator's sums, messages
-    /// relayed one tick late as the world relays them. Within 1 %, not exactly: on the
-    /// first ticks the neighbours' degrees in the messages are not yet known, the
-    /// weights are not symmetric and the sum of v is not 0 (0.2 % here); drops and
-    /// delays do the same during a run.
+    /// relayed one tick late as the world relays them. Without a leak (lambda = 0) and
+    /// with symmetric links the sum of v stays 0 and the estimates are exact; the leak
+    /// of the default trades that for forgetting what drops leave in v.
     #[test]
     fn estimates_converge_to_the_global_gamma_and_b() {
         let m = model(38);
@@ -280,10 +279,10 @@ mod tests {
         for l in &laws {
             let e = l.est.unwrap();
             let (g, b) = (l.n * e.z[0], l.n * e.z[1]);
-            assert!((g - t.gamma).abs() < 1e-2 * t.gamma, "gamma^ {g} vs {}", t.gamma);
-            assert!((b - t.log_beta).abs() < 1e-2 * t.log_beta.abs(), "B^ {b} vs {}", t.log_beta);
+            assert!((g - t.gamma).abs() < 1e-4 * t.gamma, "gamma^ {g} vs {}", t.gamma);
+            assert!((b - t.log_beta).abs() < 1e-4 * t.log_beta.abs(), "B^ {b} vs {}", t.log_beta);
             let want = phi(t.gamma, t.log_beta, 4.0);
-            assert!((l.phi_estimate().unwrap() - want).abs() < 5e-2 * want);
+            assert!((l.phi_estimate().unwrap() - want).abs() < 1e-3 * want);
         }
     }
 }
