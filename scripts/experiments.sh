@@ -5,6 +5,8 @@
 # in process on every core (`cordon sweep`; the knobs act identically across processes,
 # see tests/experiments.rs). The whole mission plays out (stop_on_detection = false).
 # LAWS_ONLY=1: print only the control-laws section (docs/experiments.md, "Control laws").
+# COVERAGE_ONLY=1: print only the sweep-coverage section ("Sweep coverage", seeds
+# COVERAGE_SEEDS, default 1..20).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 cd "$here"
@@ -58,7 +60,81 @@ laws() { # the control laws (docs/laws.md), each plain and under the comm knobs
   echo
 }
 
+coverage_row() { # label, then --set arguments: per-column coverage min / p50 over the seeds
+  local label=$1; shift
+  local sets=()
+  for kv in "$@"; do sets+=(--set "$kv"); done
+  local cs=${COVERAGE_SEEDS:-1..20} d="$tmp/cov-${label//[^A-Za-z0-9]/_}"
+  for s in $(seq "${cs%..*}" "${cs#*..}"); do
+    "$bin/cordon" run scenarios/paper.toml --inproc --seed "$s" "${sets[@]}" --out "$d/s$s" >/dev/null
+  done
+  jq -rs --arg name "$label" '
+    def p50: sort | ((length - 1) * 0.5) as $p | .[($p | floor)] + (.[($p | ceil)] - .[($p | floor)]) * ($p - ($p | floor));
+    [$name, (map(.coverage) | transpose | map("\(min * 100) \(p50 * 100)") | .[]),
+     (map(select(.target.detected) | .target.time_s) | p50),
+     (map(select(.target.by == "ugv")) | length), (map(select(.target.by == "uav")) | length)] | @tsv' "$d"/s*/summary.json |
+    awk -F'\t' '{ printf "| %s |", $1; for (i = 2; i < NF - 2; i++) { split($i, v, " "); printf " %.3f / %.3f |", v[1], v[2] } printf " %.1f | %d/%d |\n", $(NF - 2), $(NF - 1), $NF }'
+}
+
+coverage() { # the UAV guidance's entry-edge correction (docs/laws.md), before and after
+  local before=(uav.lateral_lookahead=0 uav.early_lateral=false) local_uav=uav.controller=\"local\"
+  local evasive=(target.motion=\"evasive\" target.speed=5.0)
+  echo "## Sweep coverage"
+  echo
+  echo "Footprint coverage of each column (\`summary.coverage\`) with the paper's UAV guidance and"
+  echo "with its entry-edge correction (docs/laws.md \"UAV guidance: the entry-edge correction\")."
+  echo
+  echo "| run | column 1 % min / p50 | column 2 | column 3 | column 4 | detection s p50 | by ugv/uav |"
+  echo "| --- | ---: | ---: | ---: | ---: | ---: | ---: |"
+  coverage_row "paper, the paper's l_k" "${before[@]}"
+  coverage_row "paper, corrected"
+  coverage_row "paper, lookahead only" uav.early_lateral=false
+  coverage_row "paper, early lateral only" uav.lateral_lookahead=0
+  coverage_row "local, the paper's l_k" "${before[@]}" "$local_uav"
+  coverage_row "local, corrected" "$local_uav"
+  coverage_row "paper, evasive 5 m/s, the paper's l_k" "${before[@]}" "${evasive[@]}"
+  coverage_row "paper, evasive 5 m/s, corrected" "${evasive[@]}"
+  coverage_row "local, evasive 5 m/s, the paper's l_k" "${before[@]}" "$local_uav" "${evasive[@]}"
+  coverage_row "local, evasive 5 m/s, corrected" "$local_uav" "${evasive[@]}"
+  echo
+  echo "Made by \`COVERAGE_ONLY=1 scripts/experiments.sh\`: each row is \`cordon run scenarios/paper.toml"
+  echo "--inproc --seed N\` for seeds ${COVERAGE_SEEDS:-1..20} (the whole mission: paper.toml has"
+  echo "\`run.stop_on_detection = false\`), coverage from each \`summary.json\` (\`coverage\`, a 5 m"
+  echo "raster), p50 interpolated as in \`cordon sweep\`. \"the paper's l_k\" is \`--set"
+  echo "uav.lateral_lookahead=0 --set uav.early_lateral=false\` (the same bits as before the"
+  echo "correction), \"corrected\" the defaults; \`local\` is \`--set uav.controller='\"local\"'\`, evasive"
+  echo "\`--set target.motion='\"evasive\"' --set target.speed=5.0\`; \"lookahead only\" is \`--set"
+  echo "uav.early_lateral=false\`, \"early lateral only\" \`--set uav.lateral_lookahead=0\`."
+  echo
+  echo "- With the paper's l_k the formation reaches column 2's entry edge (footprints' front at"
+  echo "  y_max) 9.5 s after the switch, 36 m east of the centreline and still moving east at"
+  echo "  12.5 m/s (seed 1, every tick logged): a 20 m sliver at the west side of the entry edge"
+  echo "  and a 5-10 m one at the east side 220-320 m further on, where it swings back; columns 3"
+  echo "  and 4 alike. Corrected, it is 0.3 m off there. The UGV phase and the go do not change"
+  echo "  (the UAVs are inert before the go); the random-walk target is found by a UGV in every"
+  echo "  seed (in 19 before the go) with the same bits before and after; the evasive target's"
+  echo "  detection moves by at most 0.5 s (seed 14). UAV distance: 46.2 km before, 45.8 km"
+  echo "  after (mean over seeds 1..20)."
+  echo "- Each half alone: the lookahead alone gives 100 % here only because the formation,"
+  echo "  13 m off at the entry edge, swings through the centreline while the footprints are still"
+  echo "  over it (at tau = 1.83 s, critical damping for kappa = 1 /s: 99.90 %; at 2 s: 99.82 %; with"
+  echo "  uav.turn_margin = 250: 99.79 %); the early lateral move alone leaves 11.5 m at the entry"
+  echo "  edge (the paper's loop still rings). Both: 100 % in every column on seeds 1..20 also with"
+  echo "  uav.turn_margin 250 or 300, uav.cruise_speed 80, or (local) comm.delay_ticks 5 or"
+  echo "  comm.drop_prob 0.3."
+  echo "- swarm-1k (\`cordon run scenarios/swarm-1k.toml --inproc --threads 2 --set"
+  echo "  run.stop_on_detection=false\`, seed 1, 6 min): columns 2-22 99.970 % before, 100.000 %"
+  echo "  after; the target is found by UAV 3 at 3472.5 s both times. Column 1 is 40.7 % both"
+  echo "  times: the UAVs' default start box (y -7.5 to -1.5 km) lies inside that 13.2 km area,"
+  echo "  so they enter column 1 mid-way (with \`uav.init_y = [-14000, -8000]\`: 90.0 %, the"
+  echo "  lateral approach of up to 9 km not settled either). Not the turn's sliver: left as is."
+  echo "- \`comm.range = 600\` with the local UAV law: 14-18 % (min) and 36-44 % (p50) per column"
+  echo "  before and after (the UAVs never see each other, see \"Control laws\")."
+  echo
+}
+
 [ "${LAWS_ONLY:-}" = 1 ] && { laws; exit 0; }
+[ "${COVERAGE_ONLY:-}" = 1 ] && { coverage; exit 0; }
 
 {
   echo "# Decentralisation experiments"
@@ -81,6 +157,7 @@ laws() { # the control laws (docs/laws.md), each plain and under the comm knobs
   echo "the go never comes in the seeds it misses (the UGVs still detect the target in passing)."
   echo
   laws
+  coverage
   echo "## What agents see of their neighbours: delay (ticks)"
   echo
   header

@@ -87,8 +87,8 @@ pub struct FlockParams {
 /// error is the one predicted tau seconds ahead. With w's velocity-matching gain 1/2
 /// (section III-D) the formation's mean x obeys, out of saturation,
 /// `xddot = 1/2 kappa (c_k - x) - 1/2 (1 + kappa tau) xdot`: damping ratio
-/// `(1 + kappa tau) / (2 sqrt(2 kappa))`, 0.35 for the paper's tau = 0 at kappa = 1 /s
-/// (the 375 m move after a turn overshoots by tens of metres), 0.88 for tau = 1.5 s.
+/// `(1 + kappa tau) / (2 sqrt(2 kappa))`, 0.35 for the paper's tau = 0 at kappa = 1 /s,
+/// 0.88 for tau = 1.5 s (measured: docs/experiments.md "Sweep coverage").
 pub fn guidance(centre_x: f64, direction: f64, mean_x: f64, mean_vx: f64, p: &FlockParams) -> V2 {
     let predicted = mean_x + p.lateral_lookahead * mean_vx;
     let lateral = (p.lateral_gain * (centre_x - predicted)).clamp(-p.cruise_speed, p.cruise_speed);
@@ -100,12 +100,13 @@ pub fn guidance(centre_x: f64, direction: f64, mean_x: f64, mean_vx: f64, p: &Fl
 /// in `ys` (their y [m]) lies wholly past column k's exit edge y_edge_k (DESIGN 2.4).
 ///
 /// Deviation (docs/laws.md "UAV guidance: the entry-edge correction"): in the paper,
-/// l_k takes c_{k+1} together with s_{k+1} when C_k > 0 (section III-E). The move of one
-/// column width then has only the along-track turn's time to settle before the
-/// footprints are back at the entry edge: 9.5 s with the paper scenario's 400 m margin
-/// at 60 m/s, while 375 m take at least 9.0 s under w's velocity loop (gain 1/2,
-/// |l_x| <= V). Starting it when the footprints leave column k gives it the margin less
-/// half a footprint more (5.6 s there). C_k, the phase and s_k are unchanged.
+/// l_k takes c_{k+1} together with s_{k+1} when C_k > 0 (section III-E), so the move of
+/// one column width has only the along-track turn to settle in before the footprints
+/// are back at the entry edge; the formation enters off its centreline and, as the
+/// footprints tile the column with no overlap, the offset is a sliver nobody covers.
+/// Starting the move when the footprints leave column k gives it
+/// `(turn_margin - footprint / 2) / V` more. C_k, the phase and s_k are unchanged.
+/// Measured: docs/experiments.md "Sweep coverage".
 pub fn lateral_centre(
     switching: &Switching,
     k: u32,
