@@ -38,6 +38,8 @@ fn errors_name_the_key() {
         ("unknown_controller.toml", "ugv.controller"),
         ("dnf_gain_out_of_range.toml", "ugv.dnf.gain"),
         ("uav_law_table_unknown.toml", "uav.dnf"),
+        ("lateral_lookahead_negative.toml", "uav.lateral_lookahead"),
+        ("early_lateral_wrong_type.toml", "uav.early_lateral"),
     ] {
         let out = cordon(&["check", &format!("tests/bad/{file}")]);
         let err = String::from_utf8_lossy(&out.stderr);
