@@ -79,6 +79,7 @@ coverage_row() { # label, then --set arguments: per-column coverage min / p50 ov
 coverage() { # the UAV guidance's entry-edge correction (docs/laws.md), before and after
   local before=(uav.lateral_lookahead=0 uav.early_lateral=false) local_uav=uav.controller=\"local\"
   local evasive=(target.motion=\"evasive\" target.speed=5.0)
+  local decentralised=(run.decentralised=true "$local_uav")
   echo "## Sweep coverage"
   echo
   echo "Footprint coverage of each column (\`summary.coverage\`) with the paper's UAV guidance and"
@@ -92,6 +93,10 @@ coverage() { # the UAV guidance's entry-edge correction (docs/laws.md), before a
   coverage_row "paper, early lateral only" uav.lateral_lookahead=0
   coverage_row "local, the paper's l_k" "${before[@]}" "$local_uav"
   coverage_row "local, corrected" "$local_uav"
+  for law in dnf consensus; do
+    coverage_row "decentralised, $law, the paper's l_k" "${before[@]}" "${decentralised[@]}" ugv.controller=\"$law\"
+    coverage_row "decentralised, $law, corrected" "${decentralised[@]}" ugv.controller=\"$law\"
+  done
   coverage_row "paper, evasive 5 m/s, the paper's l_k" "${before[@]}" "${evasive[@]}"
   coverage_row "paper, evasive 5 m/s, corrected" "${evasive[@]}"
   coverage_row "local, evasive 5 m/s, the paper's l_k" "${before[@]}" "$local_uav" "${evasive[@]}"
@@ -104,7 +109,9 @@ coverage() { # the UAV guidance's entry-edge correction (docs/laws.md), before a
   echo "uav.lateral_lookahead=0 --set uav.early_lateral=false\` (the same bits as before the"
   echo "correction), \"corrected\" the defaults; \`local\` is \`--set uav.controller='\"local\"'\`, evasive"
   echo "\`--set target.motion='\"evasive\"' --set target.speed=5.0\`; \"lookahead only\" is \`--set"
-  echo "uav.early_lateral=false\`, \"early lateral only\" \`--set uav.lateral_lookahead=0\`."
+  echo "uav.early_lateral=false\`, \"early lateral only\" \`--set uav.lateral_lookahead=0\`;"
+  echo "\"decentralised, LAW\" is \`--set run.decentralised=true --set uav.controller='\"local\"' --set"
+  echo "ugv.controller='\"LAW\"'\` (the UAVs switch the columns themselves, docs/laws.md)."
   echo
   echo "- With the paper's l_k the formation reaches column 2's entry edge (footprints' front at"
   echo "  y_max) 9.5 s after the switch, 36 m east of the centreline and still moving east at"
