@@ -139,7 +139,7 @@ impl Consensus {
     fn own_at(&self, s: f64) -> Option<([f64; 2], f64)> {
         let first = self.history.front()?.0 as f64;
         let i = s - first;
-        if !(i >= 0.0) || i.fract() != 0.0 {
+        if i.is_nan() || i < 0.0 || i.fract() != 0.0 {
             return None;
         }
         self.history.get(i as usize).filter(|h| h.0 as f64 == s).map(|h| (h.1, h.2))
