@@ -4,7 +4,7 @@
 //! after the assignment — the same bytes in process and as 43 real processes, counted
 //! by every agent and checked here, also when a UGV process is killed.
 
-use cordon_testkit::{bin, paper, root, serial, tmpdir};
+use cordon_testkit::{bin, paper, root, same_bytes, serial, tmpdir};
 use std::fs;
 use std::path::Path;
 use std::process::Command;
@@ -26,15 +26,6 @@ fn run(dir: &Path, inproc: bool, extra: &[&str], flags: &[&str]) -> serde_json::
     let out = Command::new(bin("cordon")).args(&args).current_dir(root()).output().expect("run");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     serde_json::from_slice(&fs::read(dir.join("summary.json")).expect("summary")).expect("json")
-}
-
-fn same_bytes(a: &Path, b: &Path, files: &[&str]) {
-    for f in files {
-        let x = fs::read(a.join(f)).unwrap_or_else(|e| panic!("{}: {e}", a.join(f).display()));
-        let y = fs::read(b.join(f)).unwrap_or_else(|e| panic!("{}: {e}", b.join(f).display()));
-        assert!(x.len() > 10_000, "{f} too small");
-        assert!(x == y, "{f} differs: {} vs {}", a.display(), b.display());
-    }
 }
 
 fn samples(s: &serde_json::Value) -> u64 {

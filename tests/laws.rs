@@ -9,7 +9,7 @@ use cordon_core::frame::Kind;
 use cordon_core::init::initial_state;
 use cordon_core::scenario::check::Bound;
 use cordon_core::V2;
-use cordon_testkit::{bin, paper, root, serial, tmpdir};
+use cordon_testkit::{bin, paper, root, same_bytes, serial, tmpdir};
 use std::fs;
 use std::path::Path;
 use std::process::Command;
@@ -27,15 +27,6 @@ fn run(dir: &Path, inproc: bool, extra: &[&str]) {
     }
     let out = Command::new(bin("cordon")).args(&args).current_dir(root()).output().expect("run");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-}
-
-fn same_bytes(a: &Path, b: &Path, files: &[&str]) {
-    for f in files {
-        let x = fs::read(a.join(f)).unwrap_or_else(|e| panic!("{}: {e}", a.join(f).display()));
-        let y = fs::read(b.join(f)).unwrap_or_else(|e| panic!("{}: {e}", b.join(f).display()));
-        assert!(x.len() > 10_000, "{f} too small");
-        assert!(x == y, "{f} differs: {} vs {}", a.display(), b.display());
-    }
 }
 
 #[test]

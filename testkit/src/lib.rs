@@ -42,6 +42,17 @@ pub fn cordon(args: &[&str]) -> Output {
     Command::new(bin("cordon")).args(args).current_dir(root()).output().expect("run cordon")
 }
 
+/// Asserts that each of `files` is the same bytes in run directories `a` and `b` (and
+/// more than 10 kB: a real run's, not an empty file).
+pub fn same_bytes(a: &Path, b: &Path, files: &[&str]) {
+    for f in files {
+        let x = std::fs::read(a.join(f)).unwrap_or_else(|e| panic!("{}: {e}", a.join(f).display()));
+        let y = std::fs::read(b.join(f)).unwrap_or_else(|e| panic!("{}: {e}", b.join(f).display()));
+        assert!(x.len() > 10_000, "{f} too small");
+        assert!(x == y, "{f} differs: {} vs {}", a.display(), b.display());
+    }
+}
+
 /// `summary.json` of a run directory.
 pub fn summary(dir: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(dir.join("summary.json")).expect("summary.json")).expect("json")
