@@ -15,7 +15,8 @@
 //! control of tick t - 1, relayed with frame(t)).
 //!
 //! The agent keeps the vehicles around it of the last `d + LOOKBACK` ticks (only with
-//! a delay or drops): memory O(neighbours x (d + LOOKBACK)), work O(neighbours) a tick.
+//! a delay or drops): memory O(neighbours x (d + LOOKBACK)), work O(neighbours) a tick
+//! (plus one id comparison per neighbour and tick, and a merge when the ids around change).
 //! The caller must pass every vehicle within [`Perception::radius`] of the agent.
 
 use cordon_core::frame::{Msg, Vehicle};
@@ -51,7 +52,9 @@ pub struct Perception {
     /// The agent's fleet number (the drop hash's key).
     me: u64,
     /// The vehicles around the agent on the latest ticks, newest last (ascending ids).
-    history: VecDeque<Vec<(usize, Vehicle, Option<Msg>)>>,
+    /// The vehicles around on each kept tick (ascending ids), each with whether its ids
+    /// are those of the tick before.
+    history: VecDeque<(Vec<(usize, Vehicle, Option<Msg>)>, bool)>,
 }
 
 impl Perception {
@@ -100,21 +103,31 @@ impl Perception {
                 .map(|&(id, vehicle)| Seen { id, vehicle: if id == me { own } else { vehicle }, msg: msg_of(id) })
                 .collect();
         }
-        self.history.push_back(around.iter().map(|&(j, v)| (j, v, msg_of(j))).collect());
+        let list: Vec<_> = around.iter().map(|&(j, v)| (j, v, msg_of(j))).collect();
+        let same_ids = self
+            .history
+            .back()
+            .is_some_and(|(p, _)| p.len() == list.len() && p.iter().zip(&list).all(|(a, b)| a.0 == b.0));
+        self.history.push_back((list, same_ids));
         while self.history.len() > self.delay + LOOKBACK + 1 {
             self.history.pop_front();
         }
         // history[newest - k] holds the vehicles around on tick - k
         let newest = self.history.len() - 1;
         type Entry = (usize, Vehicle, Option<Msg>);
-        let at = |k: usize| -> Option<&Vec<Entry>> { newest.checked_sub(k).map(|i| &self.history[i]) };
+        let at = |k: usize| -> Option<&Vec<Entry>> { newest.checked_sub(k).map(|i| &self.history[i].0) };
         let lookup =
             |list: &Vec<Entry>, j: usize| list.binary_search_by_key(&j, |e| e.0).ok().map(|i| (list[i].1, list[i].2));
         let mut out = Vec::new();
         // candidates: every vehicle around on a tick whose state an update may carry
-        let mut ids: Vec<usize> = self.history.iter().flat_map(|l| l.iter().map(|e| e.0)).collect();
-        ids.sort_unstable();
-        ids.dedup();
+        // (the union of the kept ticks' ids; consecutive ticks mostly hold the same ids,
+        // so a tick with the ids of the one before is skipped, the others merged in order)
+        let mut ids: Vec<usize> = Vec::new();
+        for (i, (list, same_ids)) in self.history.iter().enumerate() {
+            if i == 0 || !same_ids {
+                ids = union_sorted(&ids, list.iter().map(|e| e.0));
+            }
+        }
         for j in ids {
             if j == me {
                 out.push(Seen { id: j, vehicle: own, msg: None });
@@ -140,6 +153,23 @@ impl Perception {
     }
 }
 
+/// The sorted, duplicate-free union of `a` (sorted, no duplicates) and `b` (ascending).
+fn union_sorted(a: &[usize], b: impl Iterator<Item = usize>) -> Vec<usize> {
+    let mut out = Vec::with_capacity(a.len());
+    let mut a = a.iter().copied().peekable();
+    for x in b {
+        while let Some(y) = a.next_if(|&y| y < x) {
+            out.push(y);
+        }
+        a.next_if_eq(&x);
+        if out.last() != Some(&x) {
+            out.push(x);
+        }
+    }
+    out.extend(a);
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -160,6 +190,14 @@ mod tests {
 
     fn seen_x(s: &[Seen]) -> Option<f64> {
         s.iter().find(|s| s.id == 1).map(|s| s.vehicle.pos.x)
+    }
+
+    #[test]
+    fn union_sorted_merges_without_duplicates() {
+        assert_eq!(union_sorted(&[1, 4, 7], [0, 4, 5, 9].into_iter()), vec![0, 1, 4, 5, 7, 9]);
+        assert_eq!(union_sorted(&[], [2, 3].into_iter()), vec![2, 3]);
+        assert_eq!(union_sorted(&[2, 3], std::iter::empty()), vec![2, 3]);
+        assert_eq!(union_sorted(&[2, 3], [2, 3].into_iter()), vec![2, 3]);
     }
 
     #[test]
