@@ -58,3 +58,24 @@ fn paper_evasive_5_mps_seeds_1_to_20() {
         println!("{r}");
     }
 }
+
+/// Seed 70: the UAVs start in the reverse of the formation's order and are still
+/// crossing each other a few hundred metres before column 1; without the slowed approach
+/// (`uav.entry_tolerance = inf`, the paper's l_k) the first column keeps slivers at both
+/// sides (99.56 % central, 99.39 % decentralised), with it every column is covered
+/// (docs/laws.md "UAV guidance: into formation before the first column").
+#[test]
+fn the_formation_is_in_shape_before_the_first_column() {
+    let decentralised = ["run.decentralised=true", "ugv.controller=\"dnf\"", "uav.controller=\"local\""];
+    for extra in [&[][..], &decentralised[..]] {
+        let w = mission(70, extra);
+        for (k, c) in w.metrics.coverage.iter().enumerate() {
+            assert!(*c >= 0.999, "{extra:?}: column {} coverage {c}", k + 1);
+        }
+        let mut paper_lk = extra.to_vec();
+        paper_lk.push("uav.entry_tolerance=inf");
+        let w = mission(70, &paper_lk);
+        assert!(w.metrics.coverage[0] < 0.999, "{extra:?}: column 1 without the slowed approach");
+        assert!(w.metrics.coverage[1..].iter().all(|c| *c >= 0.999));
+    }
+}

@@ -10,7 +10,7 @@
 
 use crate::geometry::{saturate, V2};
 use crate::navigation::{grad_phi, NavParams, NavTerms, Neighbourhood};
-use crate::switching::Switching;
+use crate::switching::{ColumnSweep, Switching};
 
 /// Formation graph E with desired relative vectors `c_ij = y_i - y_j` (metres);
 /// undirected: `c_ji = -c_ij`.
@@ -69,6 +69,12 @@ pub struct FlockParams {
     /// Steer for the next column once the footprints have left this one (false: at the
     /// switch, the paper's; see [`lateral_centre`]).
     pub early_lateral: bool,
+    /// How far from its shape and its centreline [m] the formation may be and still
+    /// enter the first column at full speed (see [`entry_share`]); infinite: always at
+    /// full speed, the paper's.
+    pub entry_tolerance: f64,
+    /// D [m]: how far before the first column's entry edge [`entry_share`] starts to act.
+    pub entry_run_up: f64,
     /// |w| limit [m/s^2]; infinite when unset.
     pub max_accel: f64,
 }
@@ -89,10 +95,60 @@ pub struct FlockParams {
 /// `xddot = 1/2 kappa (c_k - x) - 1/2 (1 + kappa tau) xdot`: damping ratio
 /// `(1 + kappa tau) / (2 sqrt(2 kappa))`, 0.35 for the paper's tau = 0 at kappa = 1 /s,
 /// 0.88 for tau = 1.5 s (measured: docs/experiments.md "Sweep coverage").
-pub fn guidance(centre_x: f64, direction: f64, mean_x: f64, mean_vx: f64, p: &FlockParams) -> V2 {
+///
+/// `along` in [0, 1] scales the along-track term s_k V ([`entry_share`]; 1 is the
+/// paper's).
+pub fn guidance(centre_x: f64, direction: f64, mean_x: f64, mean_vx: f64, along: f64, p: &FlockParams) -> V2 {
     let predicted = mean_x + p.lateral_lookahead * mean_vx;
     let lateral = (p.lateral_gain * (centre_x - predicted)).clamp(-p.cruise_speed, p.cruise_speed);
-    V2::new(lateral, direction * p.cruise_speed)
+    V2::new(lateral, direction * p.cruise_speed * along)
+}
+
+/// The share of the along-track speed s_k V that l_k asks for ([`guidance`]'s `along`):
+///
+/// ```text
+/// along = min(1, tol / e),  e = max( max_{(i,j) in E} |y_i - y_j - c_ij|, |c_k - mean_x(y)| )
+/// ```
+///
+/// while column `k` (1-based) is the first column and every UAV's footprint (side
+/// `footprint` [m]; their centres' y in `ys`) still lies wholly before its entry edge;
+/// 1 otherwise. tol is `entry_tolerance` [m], e [m] is the formation's worst edge error
+/// over the edges in `formation` (the ones this agent sees) or the mean's offset from the
+/// centreline `centre_x`, whichever is larger; `pos` by UAV number [m].
+///
+/// Deviation (docs/laws.md "UAV guidance: into formation before the first column"): the
+/// paper's l_k flies at s_k V from the go, whatever the formation's state, and the line
+/// formation's footprints tile a column with no overlap, so a formation that enters the
+/// first column still out of shape (UAVs that start in the wrong order must cross each
+/// other first) leaves slivers at its sides nobody covers. Slowing the approach until
+/// the formation is in shape and on the centreline gives it the time it needs.
+/// Measured: docs/experiments.md "Sweep coverage".
+pub fn entry_share(
+    k: u32,
+    col: &ColumnSweep,
+    centre_x: f64,
+    pos: &[V2],
+    ys: impl IntoIterator<Item = f64>,
+    mean_x: f64,
+    formation: &Formation,
+    footprint: f64,
+    p: &FlockParams,
+) -> f64 {
+    if k != 1 || !p.entry_tolerance.is_finite() {
+        return 1.0;
+    }
+    // d: how far the leading footprint's front still is from the entry edge.
+    let d = ys.into_iter().map(|y| col.direction * (col.y_entry - y) - 0.5 * footprint).fold(f64::INFINITY, f64::min);
+    if d <= 0.0 || d >= p.entry_run_up {
+        return 1.0;
+    }
+    let shape = formation.edges.iter().map(|&(a, b, c)| (pos[a] - pos[b] - c).norm()).fold(0.0, f64::max);
+    let e = shape.max((centre_x - mean_x).abs());
+    if e <= p.entry_tolerance {
+        1.0
+    } else {
+        (p.entry_tolerance / e).max(d / p.entry_run_up)
+    }
 }
 
 /// The centreline x [m] l_k steers for while column k (1-based) is swept: c_k, or, with
@@ -174,6 +230,8 @@ mod tests {
             lateral_gain: 0.5,
             lateral_lookahead: 0.0,
             early_lateral: false,
+            entry_tolerance: f64::INFINITY,
+            entry_run_up: 250.0,
             max_accel: f64::INFINITY,
         }
     }
@@ -233,7 +291,7 @@ mod tests {
         let p = params();
         let f = Formation::line(3, 125.0);
         let pos = vec![V2::new(-125.0, 0.0), V2::new(0.0, 0.0), V2::new(125.0, 0.0)];
-        let l = guidance(0.0, 1.0, 0.0, 0.0, &p);
+        let l = guidance(0.0, 1.0, 0.0, 0.0, 1.0, &p);
         let vel = vec![l; 3];
         for i in 0..3 {
             let nb = neighbour_terms(i, pos[i], pos.iter().copied().enumerate(), &p.nav.shell, 25.0);
@@ -246,20 +304,53 @@ mod tests {
     }
 
     #[test]
+    fn the_approach_slows_only_out_of_shape_and_near_the_first_column() {
+        let part =
+            Partition::new(Layout::Columns { columns: 4, width: 375.0, height: 1500.0, spacing: 300.0 }).unwrap();
+        let sw = Switching::new(&part, 400.0, 1e-3);
+        let p = FlockParams { entry_tolerance: 2.0, entry_run_up: 250.0, ..params() };
+        let (col, f, fw) = (&sw.columns[0], Formation::line(3, 125.0), 125.0);
+        let c = col.centre_x;
+        // In line, on the centreline, 100 m before the entry edge (front 37.5 m before).
+        let y = col.y_entry - 100.0;
+        let line: Vec<V2> = (0..3).map(|i| V2::new(c + 125.0 * (i as f64 - 1.0), y)).collect();
+        let share = |pos: &[V2], k: u32, p: &FlockParams| {
+            let mx = mean(pos.iter().copied()).x;
+            entry_share(k, &sw.columns[(k - 1) as usize], c, pos, pos.iter().map(|q| q.y), mx, &f, fw, p)
+        };
+        assert_eq!(share(&line, 1, &p), 1.0);
+        // UAV 1 20 m out of place: e = 20 m, share max(2 / 20, 37.5 / 250) = 0.15.
+        let mut off = line.clone();
+        off[1].x += 20.0;
+        let e = 20.0_f64.max((c - mean(off.iter().copied()).x).abs());
+        assert!((share(&off, 1, &p) - (2.0 / e).max(37.5 / 250.0)).abs() < 1e-12);
+        // Out of the run-up, past the entry edge, in a later column, or with tol = inf: 1.
+        let far: Vec<V2> = off.iter().map(|q| V2::new(q.x, q.y - 300.0)).collect();
+        assert_eq!(share(&far, 1, &p), 1.0);
+        let inside: Vec<V2> = off.iter().map(|q| V2::new(q.x, q.y + 100.0)).collect();
+        assert_eq!(share(&inside, 1, &p), 1.0);
+        assert_eq!(share(&off, 2, &p), 1.0);
+        assert_eq!(share(&off, 1, &FlockParams { entry_tolerance: f64::INFINITY, ..p }), 1.0);
+        // Far off the centreline: the offset is the error.
+        let aside: Vec<V2> = line.iter().map(|q| V2::new(q.x + 100.0, q.y)).collect();
+        assert!((share(&aside, 1, &p) - (2.0_f64 / 100.0).max(37.5 / 250.0)).abs() < 1e-12);
+    }
+
+    #[test]
     fn guidance_saturates_laterally() {
         let p = params();
-        assert_eq!(guidance(1000.0, -1.0, 0.0, 0.0, &p), V2::new(60.0, -60.0));
-        assert_eq!(guidance(10.0, 1.0, 0.0, 0.0, &p), V2::new(5.0, 60.0));
+        assert_eq!(guidance(1000.0, -1.0, 0.0, 0.0, 1.0, &p), V2::new(60.0, -60.0));
+        assert_eq!(guidance(10.0, 1.0, 0.0, 0.0, 1.0, &p), V2::new(5.0, 60.0));
     }
 
     #[test]
     fn the_lookahead_steers_on_the_predicted_lateral_error() {
         let p = FlockParams { lateral_lookahead: 1.5, ..params() };
         // 10 m west of the centreline, closing at 4 m/s: 1.5 s ahead it is 4 m short.
-        assert_eq!(guidance(10.0, 1.0, 0.0, 4.0, &p), V2::new(2.0, 60.0));
+        assert_eq!(guidance(10.0, 1.0, 0.0, 4.0, 1.0, &p), V2::new(2.0, 60.0));
         // On the centreline but drifting east at 2 m/s: steer back west.
-        assert_eq!(guidance(0.0, -1.0, 0.0, 2.0, &p), V2::new(-1.5, -60.0));
-        assert_eq!(guidance(0.0, 1.0, 0.0, -1000.0, &p).x, 60.0);
+        assert_eq!(guidance(0.0, -1.0, 0.0, 2.0, 1.0, &p), V2::new(-1.5, -60.0));
+        assert_eq!(guidance(0.0, 1.0, 0.0, -1000.0, 1.0, &p).x, 60.0);
     }
 
     /// The paper scenario's UAVs (scenarios/paper.toml) flying column 1's second half,
@@ -290,7 +381,7 @@ mod tests {
             assert_eq!(breaches, 0);
             let global = NavTerms { gamma: f.gamma(&pos, lu, None), log_beta, breaches };
             let centre = lateral_centre(&sw, k, pos.iter().map(|q| q.y), fw, &p);
-            let l = guidance(centre, col.direction, m.x, mv.x, &p);
+            let l = guidance(centre, col.direction, m.x, mv.x, 1.0, &p);
             let w: Vec<V2> = (0..3)
                 .map(|i| {
                     let nb = neighbour_terms(i, pos[i], pos.iter().copied().enumerate(), &p.nav.shell, lu);

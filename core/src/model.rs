@@ -49,6 +49,8 @@ impl Model {
             lateral_gain: a.lateral_gain,
             lateral_lookahead: a.lateral_lookahead,
             early_lateral: a.early_lateral,
+            entry_tolerance: a.entry_tolerance,
+            entry_run_up: a.entry_run_up,
             max_accel: a.max_accel,
         };
         let formation = Formation::line(a.count as usize, a.formation_spacing);

@@ -83,12 +83,14 @@ impl Phase {
     }
 }
 
-/// One column's sweep: centreline x (c_k), direction s_k, and the edge y it must pass.
+/// One column's sweep: centreline x (c_k), direction s_k, the edge y it must pass
+/// (the exit edge) and the edge y it enters by [m].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ColumnSweep {
     pub centre_x: f64,
     pub direction: f64,
     pub y_edge: f64,
+    pub y_entry: f64,
 }
 
 /// The automaton's constant data.
@@ -115,6 +117,7 @@ impl Switching {
                     centre_x: 0.5 * (c.x_min + c.x_max),
                     direction,
                     y_edge: if direction > 0.0 { c.y_max } else { c.y_min },
+                    y_entry: if direction > 0.0 { c.y_min } else { c.y_max },
                 }
             })
             .collect();

@@ -8,7 +8,7 @@
 use std::borrow::Cow;
 use std::sync::Arc;
 
-use cordon_core::flocking::{guidance, lateral_centre, uav_accel, Formation};
+use cordon_core::flocking::{entry_share, guidance, lateral_centre, uav_accel, Formation};
 use cordon_core::model::Model;
 use cordon_core::navigation::{neighbour_terms, ugv_velocity, NavMode, NavTerms};
 use cordon_core::switching::{mean, Phase};
@@ -100,9 +100,6 @@ impl UavLaw for PaperUav {
             }
             _ => sweep.centre_x,
         };
-        let l = guidance(centre_x, sweep.direction, mean_x, mean_vx, &m.uav);
-        let lu = m.uav.nav.length_unit;
-        let nb = neighbour_terms(x.id, x.me.pos, seen.iter().map(|s| (s.id, s.vehicle.pos)), &m.uav.nav.shell, lu);
         // Formation edges to vehicles this agent cannot see drop out of its terms.
         let formation = if visible.iter().all(|v| *v) {
             Cow::Borrowed(&m.formation)
@@ -110,6 +107,16 @@ impl UavLaw for PaperUav {
             let edges = m.formation.edges.iter().copied().filter(|&(a, b, _)| visible[a] && visible[b]).collect();
             Cow::Owned(Formation { edges })
         };
+        let along = match phase {
+            Phase::Sweep(k) => {
+                let ys = seen.iter().map(|s| s.vehicle.pos.y);
+                entry_share(k, sweep, centre_x, &pos, ys, mean_x, &formation, m.scenario.uav.footprint_width, &m.uav)
+            }
+            _ => 1.0,
+        };
+        let l = guidance(centre_x, sweep.direction, mean_x, mean_vx, along, &m.uav);
+        let lu = m.uav.nav.length_unit;
+        let nb = neighbour_terms(x.id, x.me.pos, seen.iter().map(|s| (s.id, s.vehicle.pos)), &m.uav.nav.shell, lu);
         uav_accel(x.id, &pos, &vel, &formation, &nb, global.as_ref(), l, &m.uav)
     }
 }

@@ -35,6 +35,8 @@ pub mod defaults {
     pub const UAV_CRUISE_SPEED: f64 = 60.0;
     pub const UAV_LATERAL_GAIN: f64 = 1.0;
     pub const UAV_LATERAL_LOOKAHEAD: f64 = 1.5;
+    pub const UAV_ENTRY_TOLERANCE: f64 = 2.0;
+    pub const UAV_ENTRY_RUN_UP: f64 = 250.0;
     pub const UAV_TURN_MARGIN: f64 = 400.0;
     pub const UAV_SENSING_ZONE: f64 = 50.0;
     pub const UAV_PROTECTED_RADIUS: f64 = 20.0;
@@ -258,6 +260,15 @@ section! {
         /// the column being swept (docs/laws.md "UAV guidance: the entry-edge
         /// correction"); false: at the switch C_k > 0, the paper's.
         early_lateral: bool = (true) => any();
+        /// m: the formation flies into the first column at full speed only once its
+        /// worst edge and its mean's offset from the centreline are within this; before,
+        /// at V tol / error (docs/laws.md "UAV guidance: into formation before the first
+        /// column"); inf: at V from the go, the paper's.
+        entry_tolerance: f64 = (d::UAV_ENTRY_TOLERANCE) => range(open(0.0), closed(f64::INFINITY));
+        /// D, m: how far before the first column's entry edge the formation starts to
+        /// slow down for `uav.entry_tolerance` (docs/laws.md "UAV guidance: into formation
+        /// before the first column").
+        entry_run_up: f64 = (d::UAV_ENTRY_RUN_UP) => range(open(0.0), closed(MAX_LEN));
         /// m of C_k: how far past the edge before the next column, m.
         turn_margin: f64 = (d::UAV_TURN_MARGIN) => range(closed(0.0), closed(MAX_LEN));
         /// eps of the UAV shell, m.
