@@ -45,6 +45,8 @@ laws() { # the control laws (docs/laws.md), each plain and under the comm knobs
   for law in dnf consensus; do
     dec_law=(run.decentralised=true ugv.controller=\"$law\" uav.controller=\"local\")
     row "$law, decentralised" "${dec_law[@]}"
+    row "$law, decentralised, delay 5" "${dec_law[@]}" comm.delay_ticks=5
+    row "$law, decentralised, drop 0.3" "${dec_law[@]}" comm.drop_prob=0.3
     row "$law, decentralised, delay 5 + drop 0.3" "${dec_law[@]}" $knobs
     row "$law, decentralised, range 600 m" "${dec_law[@]}" comm.range=600.0
     row "$law, decentralised, range 600 m, UAVs unlimited" "${dec_law[@]}" comm.range=600.0 comm.uav_range=inf
@@ -116,7 +118,7 @@ coverage_row() { # label, then --set arguments: per-column coverage min / p50 ov
 }
 
 coverage() { # the UAV guidance's entry-edge correction (docs/laws.md), before and after
-  local before=(uav.lateral_lookahead=0 uav.early_lateral=false) local_uav=uav.controller=\"local\"
+  local before=(uav.lateral_lookahead=0 uav.early_lateral=false uav.entry_tolerance=inf) local_uav=uav.controller=\"local\"
   local evasive=(target.motion=\"evasive\" target.speed=5.0)
   local decentralised=(run.decentralised=true "$local_uav")
   echo "## Sweep coverage"

@@ -77,7 +77,8 @@ pub struct Exchange {
     /// Live agent-ticks.
     pub agent_ticks: u64,
     /// Relative error of the UGVs' estimates of phi_g against the coordinator's, one
-    /// sample per UGV and tick (a law that makes no estimate adds none).
+    /// sample per UGV and tick of the convergence, before the go (a law that makes no
+    /// estimate adds none).
     pub phi_error: LogHistogram,
     /// When the coordinator, only observing, would have given the go (decentralised).
     pub observer_go_s: Option<f64>,

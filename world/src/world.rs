@@ -192,6 +192,9 @@ impl World {
         let n_ugv = self.ugvs.len();
         let alive: Vec<bool> = self.ugvs.iter().chain(&self.uavs).map(|v| v.alive).collect();
         let x = &mut self.metrics.exchange;
+        // The estimate matters until the go; after it phi_g falls towards 0 and any error
+        // is large relative to it.
+        let converging = g.phase == Phase::Converge;
         for (n, a) in c.answers.iter().enumerate() {
             if let Some(c) = x.central.get_mut(n) {
                 *c = (*c).max(a.central);
@@ -203,7 +206,7 @@ impl World {
             x.heard += u64::from(a.heard);
             if let Some(m) = a.msg {
                 x.sent += 1;
-                if n < n_ugv && m[WORD_PHI] >= 0.0 && g.phi_g > 0.0 {
+                if n < n_ugv && converging && m[WORD_PHI] >= 0.0 && g.phi_g > 0.0 {
                     x.phi_error.add((m[WORD_PHI] - g.phi_g).abs() / g.phi_g);
                 }
             }
