@@ -107,14 +107,16 @@ pub fn guidance(centre_x: f64, direction: f64, mean_x: f64, mean_vx: f64, along:
 /// The share of the along-track speed s_k V that l_k asks for ([`guidance`]'s `along`):
 ///
 /// ```text
-/// along = min(1, tol / e),  e = max( max_{(i,j) in E} |y_i - y_j - c_ij|, |c_k - mean_x(y)| )
+/// along = min(1, max(tol / e, d / D))
+/// e     = max( max_{(i,j) in E} |y_i - y_j - c_ij|, |c_1 - mean_x(y)| )
 /// ```
 ///
-/// while column `k` (1-based) is the first column and every UAV's footprint (side
-/// `footprint` [m]; their centres' y in `ys`) still lies wholly before its entry edge;
-/// 1 otherwise. tol is `entry_tolerance` [m], e [m] is the formation's worst edge error
-/// over the edges in `formation` (the ones this agent sees) or the mean's offset from the
-/// centreline `centre_x`, whichever is larger; `pos` by UAV number [m].
+/// while column `k` (1-based) is the first column and the leading footprint's front is
+/// d in (0, D) metres before its entry edge (footprints of side `footprint` [m], their
+/// centres' y in `ys`); 1 otherwise. tol is `entry_tolerance` [m], D `entry_run_up` [m],
+/// e [m] the formation's worst edge error over the edges in `formation` (the ones this
+/// agent sees) or the mean's offset from the centreline `centre_x`, whichever is larger;
+/// `pos` by UAV number [m].
 ///
 /// Deviation (docs/laws.md "UAV guidance: into formation before the first column"): the
 /// paper's l_k flies at s_k V from the go, whatever the formation's state, and the line
