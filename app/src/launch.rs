@@ -33,6 +33,9 @@ pub struct LaunchOpts {
     pub faults: Vec<(AgentId, String)>,
     /// Extra arguments for the world (e.g. `--tick-deadline-ms 500`).
     pub world_args: Vec<String>,
+    /// Vehicles left to processes the user starts (`cordon run --external ugv:7`): not
+    /// spawned; the world waits for them like for any agent (its ready timeout names them).
+    pub external: Vec<AgentId>,
 }
 
 /// A spawned child and what it is.
@@ -117,6 +120,9 @@ pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, LaunchError> {
             child: c.spawn().map_err(|e| spawn_err("the coordinator".into(), e))?,
         });
         for agent in model.fleet().iter() {
+            if opts.external.contains(&agent) {
+                continue;
+            }
             let mut a = command(&opts.bin_dir, "cordon-agent", Some(pgid));
             common(&mut a);
             a.arg("--kind").arg(agent.kind.name()).arg("--id").arg(agent.index.to_string());
@@ -130,6 +136,14 @@ pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, LaunchError> {
         Ok(())
     };
     let spawned = spawn_rest(&mut procs);
+    for agent in &opts.external {
+        eprintln!(
+            "external {agent}: waiting for it (start it with --run-id {} --scenario {} --id {})",
+            opts.run_id,
+            scenario.display(),
+            agent.index
+        );
+    }
     let n = procs.len();
     let result = match spawned {
         Err(e) => {

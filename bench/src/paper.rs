@@ -95,6 +95,7 @@ pub fn run(path: &Path, seed: u64, set: &[String]) -> Result<PaperReport, BenchE
             faults: Vec::new(),
             // the bench's own directory: each run of the bench replaces the last
             world_args: vec!["--force".into()],
+            external: Vec::new(),
         };
         launch::launch(&m, &opts)
             .map_err(|e| BenchError::Launch { strategy: strategy.as_str(), detail: e.to_string() })?;

@@ -419,6 +419,7 @@ fn procs_row(cfg: &ScaleConfig, m: Model) -> Result<ScaleRow, String> {
         grace: Deadlines::default().grace,
         faults: Vec::new(),
         world_args: vec!["--force".into(), "--ready-timeout-s".into(), cfg.timeout.as_secs().max(1).to_string()],
+        external: Vec::new(),
     };
     let partial = format!(".{name}.partial-");
     let start = Instant::now();

@@ -46,6 +46,10 @@ pub struct RunArgs {
     /// see agent/src/faults.rs). Repeatable.
     #[arg(long, hide = true)]
     pub fault: Vec<String>,
+    /// Leave vehicle KIND:ID (e.g. ugv:7) to a process you start yourself with this run's
+    /// --run-id (docs/protocol.md; examples/python/ugv.py). Repeatable.
+    #[arg(long, value_name = "KIND:ID")]
+    pub external: Vec<String>,
     /// Override a scenario key: section.key=value (TOML value syntax). Repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
@@ -58,6 +62,9 @@ pub fn run(a: &RunArgs) -> Result<(), Exit> {
     let s = &model.scenario;
     let dir = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-s{}", s.run.name, s.run.seed)));
     run_dir::check(&dir, a.force).map_err(|e| Exit::Input(e.to_string()))?;
+    if a.inproc && !a.external.is_empty() {
+        return Err(Exit::Input("--external: only without --inproc (a vehicle of a multi-process run)".into()));
+    }
     if !a.inproc {
         if a.threads != 1 {
             return Err(Exit::Input(
@@ -115,6 +122,23 @@ fn parse_fault(z: &str) -> Option<(cordon_core::frame::AgentId, String)> {
     Some((agent, fault.to_string()))
 }
 
+/// `KIND:ID` (`--external`) -> the vehicle, checked against the fleet.
+fn parse_external(z: &str, model: &Model) -> Result<cordon_core::frame::AgentId, Exit> {
+    let bad = |why: String| Exit::Input(format!("--external {z:?}: {why}"));
+    let (kind, id) = z.split_once(':').ok_or_else(|| bad("expected KIND:ID, e.g. ugv:7".into()))?;
+    let index: usize = id.parse().map_err(|_| bad(format!("{id:?} is not a vehicle id")))?;
+    let agent = match kind {
+        "ugv" => cordon_core::frame::AgentId::ugv(index),
+        "uav" => cordon_core::frame::AgentId::uav(index),
+        _ => return Err(bad(format!("kind {kind:?} is neither ugv nor uav"))),
+    };
+    if !model.fleet().contains(agent) {
+        let n = model.fleet().count(agent.kind);
+        return Err(bad(format!("allowed ids 0..{n} for {kind}")));
+    }
+    Ok(agent)
+}
+
 /// The multi-process run: 1 world + 1 coordinator + one process per vehicle.
 pub fn run_multiprocess(model: &Model, dir: &Path, a: &RunArgs) -> Result<(), Exit> {
     let (strategy, faults) = (&a.strategy, &a.fault);
@@ -127,6 +151,7 @@ pub fn run_multiprocess(model: &Model, dir: &Path, a: &RunArgs) -> Result<(), Ex
             return Err(Exit::Input(format!("--fault {z:?}: expected KIND:ID:MODE[:ARG]")));
         }
     }
+    let external = a.external.iter().map(|z| parse_external(z, model)).collect::<Result<Vec<_>, _>>()?;
     let strategy = strategy.parse().map_err(|e: cordon_bus::BusError| Exit::Input(format!("--strategy: {e}")))?;
     let bin_dir = std::env::current_exe()
         .ok()
@@ -140,6 +165,7 @@ pub fn run_multiprocess(model: &Model, dir: &Path, a: &RunArgs) -> Result<(), Ex
         grace: cordon_bus::Deadlines::default().grace,
         faults: faults.iter().filter_map(|z| parse_fault(z)).collect(),
         world_args,
+        external,
     };
     match launch::launch(model, &opts) {
         Ok(_) => {}
