@@ -475,6 +475,36 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_documented_page_is_this_layout() {
+        use core::mem::offset_of;
+        let t = crate::protocol_doc::tables();
+        let d = t.get("The futex page").expect("docs/protocol.md: no table for the futex page");
+        assert_eq!((d.size, d.align), (PAGE_SIZE, core::mem::align_of::<Layout>()));
+        assert!(core::mem::size_of::<Layout>() <= d.size);
+        let (a, b, c, dd) = (offset_of!(Line, a), offset_of!(Line, b), offset_of!(Line, c), offset_of!(Line, d));
+        let h = offset_of!(Layout, header);
+        let cores = offset_of!(Layout, cores);
+        let ours = [
+            ("magic", h + a, 4),
+            ("n_agents", h + b, 4),
+            ("n_cores", h + c, 4),
+            ("cpus", offset_of!(Layout, cpus), 4 * MAX_CORES),
+            ("frame_seq", offset_of!(Layout, frame) + a, 4),
+            ("globals_seq", offset_of!(Layout, globals) + a, 4),
+            ("done", offset_of!(Layout, done) + a, 4),
+            ("done_target", offset_of!(Layout, done) + b, 4),
+            ("done_globals", offset_of!(Layout, done) + c, 4),
+            ("core_seq", cores + a, 4),
+            ("core_done", cores + b, 4),
+            ("core_target", cores + c, 4),
+            ("core_leader", cores + dd, 4),
+        ];
+        crate::protocol_doc::check("The futex page", PAGE_SIZE, core::mem::align_of::<Layout>(), &ours);
+        assert_eq!(core::mem::size_of::<Line>(), 64, "core slot c is at 384 + 64 c");
+        assert_eq!(MAGIC, 0xC0D0_0B05);
+    }
+
+    #[test]
     fn pack_and_count() {
         assert_eq!(done_count(pack(5, 3)), 3);
         assert_eq!(pack(0x1_0005, 0), pack(5, 0));

@@ -64,6 +64,10 @@
 
 #![warn(missing_docs)]
 
+#[cfg(test)]
+#[macro_use]
+mod protocol_doc;
+
 mod agent;
 pub mod args;
 pub mod auction;
