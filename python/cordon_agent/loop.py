@@ -46,6 +46,7 @@ def parse_args(argv=None, description="a cordon UGV agent in Python"):
     p.add_argument("--strategy", default="futex", choices=["futex", "events"], help="wake strategy of the run")
     p.add_argument("--world-pid", type=int, help="exit as soon as this pid is gone")
     p.add_argument("--stats", help="write the agent's step times (JSON) here at the end")
+    p.add_argument("--no-pin", action="store_true", help="futex: do not pin to the core slot's CPU")
     return p.parse_args(argv)
 
 
@@ -86,7 +87,8 @@ def run_ugv(make, argv=None):
     law, needs_globals = make(s)
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     try:
-        port = AgentPort(a.run_id, s.n_ugv, s.n_uav, a.id, wire.KIND_UGV, a.strategy, needs_globals, goals=True)
+        port = AgentPort(a.run_id, s.n_ugv, s.n_uav, a.id, wire.KIND_UGV, a.strategy, needs_globals, goals=True,
+                         pin=not a.no_pin)
     except (BusError, TimeoutError, ValueError) as e:
         print(f"error: ugv {a.id}: {e}", file=sys.stderr)
         sys.exit(1)
