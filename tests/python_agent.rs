@@ -122,3 +122,27 @@ fn a_python_ugv_joins_the_paper_run_and_changes_no_bit() {
     assert!(left.is_empty(), "left behind: {left:?}");
     let _ = fs::remove_file(stats);
 }
+
+#[test]
+fn external_names_a_bad_vehicle_and_the_ready_timeout_names_a_missing_one() {
+    let _g = serial();
+    for (bad, says) in [("ugv:41", "allowed ids 0..38"), ("tank:1", "neither ugv nor uav"), ("ugv", "KIND:ID")] {
+        let dir = tmpdir("py-bad");
+        let mut args = run_args(&dir, "py-bad");
+        args.extend(["--external".into(), bad.into()]);
+        let out = Command::new(bin("cordon")).args(&args).current_dir(root()).output().expect("spawn cordon");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "--external {bad}: {err}");
+        assert!(err.contains(says) && err.contains(bad), "--external {bad}: {err}");
+    }
+    // nobody comes for ugv 7: the world gives up after its ready timeout and names it
+    let dir = tmpdir("py-never");
+    let run_id = format!("py-never-{}", std::process::id());
+    let mut args = run_args(&dir, &run_id);
+    args.extend(["--external".into(), "ugv:7".into(), "--ready-timeout-s".into(), "3".into()]);
+    let out = Command::new(bin("cordon")).args(&args).current_dir(root()).output().expect("spawn cordon");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(err.contains("ugv 7"), "the error names the missing vehicle: {err}");
+    assert!(leftovers(&run_id).is_empty(), "left behind: {:?}", leftovers(&run_id));
+}
