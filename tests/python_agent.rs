@@ -146,3 +146,22 @@ fn external_names_a_bad_vehicle_and_the_ready_timeout_names_a_missing_one() {
     assert!(err.contains("ugv 7"), "the error names the missing vehicle: {err}");
     assert!(leftovers(&run_id).is_empty(), "left behind: {:?}", leftovers(&run_id));
 }
+
+#[test]
+fn the_python_structures_are_the_documented_layouts() {
+    let Some(py) = python() else {
+        eprintln!("SKIPPED: no .venv with iceoryx2 and numpy (see the module docs)");
+        return;
+    };
+    // the Rust side of the same tables: bus/src/protocol_doc.rs
+    let script = "import sys; sys.path.insert(0, 'python'); from cordon_agent import wire; \
+                  d = wire.check_doc(open('docs/protocol.md', encoding='utf-8').read()); \
+                  print('\\n'.join(d)); sys.exit(1 if d else 0)";
+    let out = Command::new(py).args(["-c", script]).current_dir(root()).output().expect("run python");
+    assert!(
+        out.status.success(),
+        "python/cordon_agent/wire.py differs from docs/protocol.md:\n{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

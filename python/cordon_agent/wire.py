@@ -146,3 +146,31 @@ def split_id(v: int) -> tuple:
 
 def join_id(w) -> int:
     return int(w[0]) | (int(w[1]) << 64)
+
+
+def check_doc(text: str) -> list:
+    """Differences between these structures and the layout tables of docs/protocol.md
+    (`### `Name` — S bytes, alignment A` and its `| offset | field | type |` rows); [] when
+    equal. tests/python_agent.rs runs it."""
+    import re
+
+    ours = {t.__name__: t for t in ALL}
+    out, lines, i = [], text.splitlines(), 0
+    while i < len(lines):
+        m = re.match(r"### `(\w+)` — (\d+) bytes, alignment (\d+)", lines[i])
+        i += 1
+        if not m or m.group(1) not in ours:
+            continue
+        t, size, align = ours[m.group(1)], int(m.group(2)), int(m.group(3))
+        if (ctypes.sizeof(t), ctypes.alignment(t)) != (size, align):
+            out.append(f"{t.__name__}: {ctypes.sizeof(t)} bytes, alignment {ctypes.alignment(t)}; documented {size}, {align}")
+        doc = []
+        while i < len(lines) and (lines[i].startswith("|") or not lines[i].strip()) and not (doc and not lines[i].strip()):
+            cells = [c.strip().strip("`") for c in lines[i].split("|")]
+            if len(cells) > 3 and cells[1].isdigit():
+                doc.append((int(cells[1]), cells[2], cells[3]))
+            i += 1
+        fields = [(getattr(t, f).offset, f, getattr(t, f).size) for f, _ in t._fields_]
+        if [(o, f) for o, f, _ in doc] != [(o, f) for o, f, _ in fields]:
+            out.append(f"{t.__name__}: fields {[(o, f) for o, f, _ in fields]}, documented {[(o, f) for o, f, _ in doc]}")
+    return out
