@@ -80,7 +80,7 @@ class TickPage:
             except FileNotFoundError:
                 pass
             if time.monotonic() > end:
-                raise TimeoutError(f"{path}: the futex page did not appear within {timeout_s:.0f} s")
+                raise TimeoutError(f"{path}: the futex page did not appear within {timeout_s:.0f} s (no run of this id, or it uses --strategy events)")
             time.sleep(0.001)
         self._base = ctypes.addressof(ctypes.c_char.from_buffer(self._mm))
         while self.load(OFF_MAGIC) != MAGIC:
