@@ -75,6 +75,9 @@ pub struct FlockParams {
     pub entry_tolerance: f64,
     /// D [m]: how far before the first column's entry edge [`entry_share`] starts to act.
     pub entry_run_up: f64,
+    /// How long [s] a UAV that does not see every other UAV waits in the run-up for them
+    /// before it goes on without them ([`entry_share`]'s `all_seen`).
+    pub entry_wait: f64,
     /// |w| limit [m/s^2]; infinite when unset.
     pub max_accel: f64,
 }
@@ -104,19 +107,38 @@ pub fn guidance(centre_x: f64, direction: f64, mean_x: f64, mean_vx: f64, along:
     V2::new(lateral, direction * p.cruise_speed * along)
 }
 
-/// The share of the along-track speed s_k V that l_k asks for ([`guidance`]'s `along`):
+/// How far [m] the leading footprint's front still is from the first column's entry
+/// edge while it is in the run-up, d in (0, D): Some(d) while column `k` (1-based) is the
+/// first, `entry_tolerance` is finite and d is in (0, D = `entry_run_up`); None otherwise
+/// (then l_k is the paper's). Footprints of side `footprint` [m], their centres' y in
+/// `ys` [m].
+pub fn run_up(
+    k: u32,
+    col: &ColumnSweep,
+    ys: impl IntoIterator<Item = f64>,
+    footprint: f64,
+    p: &FlockParams,
+) -> Option<f64> {
+    if k != 1 || !p.entry_tolerance.is_finite() {
+        return None;
+    }
+    let d = ys.into_iter().map(|y| col.direction * (col.y_entry - y) - 0.5 * footprint).fold(f64::INFINITY, f64::min);
+    (d > 0.0 && d < p.entry_run_up).then_some(d)
+}
+
+/// The share of the along-track speed s_k V that l_k asks for ([`guidance`]'s `along`)
+/// in the first column's run-up, d [m] before its entry edge ([`run_up`]):
 ///
 /// ```text
-/// along = min(1, max(tol / e, d / D))
+/// along = min(1, max(tol / e, 2 d / D - 1))
 /// e     = max( max_{(i,j) in E} |y_i - y_j - c_ij|, |c_1 - mean_x(y)| )
 /// ```
 ///
-/// while column `k` (1-based) is the first column and the leading footprint's front is
-/// d in (0, D) metres before its entry edge (footprints of side `footprint` [m], their
-/// centres' y in `ys`); 1 otherwise. tol is `entry_tolerance` [m], D `entry_run_up` [m],
-/// e [m] the formation's worst edge error over the edges in `formation` (the ones this
-/// agent sees) or the mean's offset from the centreline `centre_x`, whichever is larger;
-/// `pos` by UAV number [m].
+/// tol is `entry_tolerance` [m], D `entry_run_up` [m], e [m] the formation's worst edge
+/// error over the edges in `formation` (the ones this agent sees) or the mean's offset
+/// from the centreline `centre_x`, whichever is larger, and infinite while the agent does
+/// not see every UAV (`all_seen` false: with a limited `comm.uav_range` the UAVs, which
+/// start kilometres apart, meet in the run-up this way); `pos` by UAV number [m].
 ///
 /// Deviation (docs/laws.md "UAV guidance: into formation before the first column"): the
 /// paper's l_k flies at s_k V from the go, whatever the formation's state, and the line
@@ -125,31 +147,22 @@ pub fn guidance(centre_x: f64, direction: f64, mean_x: f64, mean_vx: f64, along:
 /// other first) leaves slivers at its sides nobody covers. Slowing the approach until
 /// the formation is in shape and on the centreline gives it the time it needs.
 /// Measured: docs/experiments.md "Sweep coverage".
+#[allow(clippy::too_many_arguments)]
 pub fn entry_share(
-    k: u32,
-    col: &ColumnSweep,
+    d: f64,
     centre_x: f64,
     pos: &[V2],
-    ys: impl IntoIterator<Item = f64>,
     mean_x: f64,
     formation: &Formation,
-    footprint: f64,
+    all_seen: bool,
     p: &FlockParams,
 ) -> f64 {
-    if k != 1 || !p.entry_tolerance.is_finite() {
-        return 1.0;
-    }
-    // d: how far the leading footprint's front still is from the entry edge.
-    let d = ys.into_iter().map(|y| col.direction * (col.y_entry - y) - 0.5 * footprint).fold(f64::INFINITY, f64::min);
-    if d <= 0.0 || d >= p.entry_run_up {
-        return 1.0;
-    }
     let shape = formation.edges.iter().map(|&(a, b, c)| (pos[a] - pos[b] - c).norm()).fold(0.0, f64::max);
-    let e = shape.max((centre_x - mean_x).abs());
+    let e = if all_seen { shape.max((centre_x - mean_x).abs()) } else { f64::INFINITY };
     if e <= p.entry_tolerance {
         1.0
     } else {
-        (p.entry_tolerance / e).max(d / p.entry_run_up)
+        (p.entry_tolerance / e).max(2.0 * d / p.entry_run_up - 1.0).min(1.0)
     }
 }
 
@@ -234,6 +247,7 @@ mod tests {
             early_lateral: false,
             entry_tolerance: f64::INFINITY,
             entry_run_up: 250.0,
+            entry_wait: 120.0,
             max_accel: f64::INFINITY,
         }
     }
@@ -316,26 +330,32 @@ mod tests {
         // In line, on the centreline, 100 m before the entry edge (front 37.5 m before).
         let y = col.y_entry - 100.0;
         let line: Vec<V2> = (0..3).map(|i| V2::new(c + 125.0 * (i as f64 - 1.0), y)).collect();
-        let share = |pos: &[V2], k: u32, p: &FlockParams| {
-            let mx = mean(pos.iter().copied()).x;
-            entry_share(k, &sw.columns[(k - 1) as usize], c, pos, pos.iter().map(|q| q.y), mx, &f, fw, p)
+        let ys = |pos: &[V2]| pos.iter().map(|q| q.y).collect::<Vec<_>>();
+        let share = |pos: &[V2], all_seen: bool| {
+            let d = run_up(1, col, ys(pos), fw, &p).expect("in the run-up");
+            entry_share(d, c, pos, mean(pos.iter().copied()).x, &f, all_seen, &p)
         };
-        assert_eq!(share(&line, 1, &p), 1.0);
-        // UAV 1 20 m out of place: e = 20 m, share max(2 / 20, 37.5 / 250) = 0.15.
+        assert_eq!(run_up(1, col, ys(&line), fw, &p), Some(37.5));
+        assert_eq!(share(&line, true), 1.0);
+        // UAV 1 20 m out of place: e = 20 m, share max(2 / 20, 2 * 37.5 / 250 - 1) = 0.1.
         let mut off = line.clone();
         off[1].x += 20.0;
         let e = 20.0_f64.max((c - mean(off.iter().copied()).x).abs());
-        assert!((share(&off, 1, &p) - (2.0 / e).max(37.5 / 250.0)).abs() < 1e-12);
-        // Out of the run-up, past the entry edge, in a later column, or with tol = inf: 1.
-        let far: Vec<V2> = off.iter().map(|q| V2::new(q.x, q.y - 300.0)).collect();
-        assert_eq!(share(&far, 1, &p), 1.0);
-        let inside: Vec<V2> = off.iter().map(|q| V2::new(q.x, q.y + 100.0)).collect();
-        assert_eq!(share(&inside, 1, &p), 1.0);
-        assert_eq!(share(&off, 2, &p), 1.0);
-        assert_eq!(share(&off, 1, &FlockParams { entry_tolerance: f64::INFINITY, ..p }), 1.0);
+        assert!((share(&off, true) - 2.0 / e).abs() < 1e-12);
+        // In line but not seeing every UAV: it waits for them (stops in the run-up's
+        // second half; in the first it slows from V, 2 d / D - 1).
+        assert_eq!(share(&line, false), 0.0);
+        let early: Vec<V2> = line.iter().map(|q| V2::new(q.x, q.y - 150.0)).collect();
+        assert!((share(&early, false) - (2.0 * 187.5 / 250.0 - 1.0)).abs() < 1e-12);
         // Far off the centreline: the offset is the error.
         let aside: Vec<V2> = line.iter().map(|q| V2::new(q.x + 100.0, q.y)).collect();
-        assert!((share(&aside, 1, &p) - (2.0_f64 / 100.0).max(37.5 / 250.0)).abs() < 1e-12);
+        assert!((share(&aside, true) - 2.0 / 100.0).abs() < 1e-12);
+        // Out of the run-up, past the entry edge, in a later column, or with tol = inf: none.
+        let shift = |dy: f64| line.iter().map(|q| q.y + dy).collect::<Vec<_>>();
+        assert_eq!(run_up(1, col, shift(-300.0), fw, &p), None);
+        assert_eq!(run_up(1, col, shift(100.0), fw, &p), None);
+        assert_eq!(run_up(2, &sw.columns[1], ys(&line), fw, &p), None);
+        assert_eq!(run_up(1, col, ys(&line), fw, &FlockParams { entry_tolerance: f64::INFINITY, ..p }), None);
     }
 
     #[test]

@@ -51,6 +51,7 @@ impl Model {
             early_lateral: a.early_lateral,
             entry_tolerance: a.entry_tolerance,
             entry_run_up: a.entry_run_up,
+            entry_wait: a.entry_wait,
             max_accel: a.max_accel,
         };
         let formation = Formation::line(a.count as usize, a.formation_spacing);

@@ -8,7 +8,7 @@
 use std::borrow::Cow;
 use std::sync::Arc;
 
-use cordon_core::flocking::{entry_share, guidance, lateral_centre, uav_accel, Formation};
+use cordon_core::flocking::{entry_share, guidance, lateral_centre, run_up, uav_accel, Formation};
 use cordon_core::model::Model;
 use cordon_core::navigation::{neighbour_terms, ugv_velocity, NavMode, NavTerms};
 use cordon_core::switching::{mean, Phase};
@@ -56,11 +56,14 @@ impl UgvLaw for PaperUgv {
 pub struct PaperUav {
     mode: NavMode,
     model: Arc<Model>,
+    /// The first tick on which it waited in the run-up for UAVs it did not see
+    /// (`uav.entry_wait`).
+    waiting_since: Option<u64>,
 }
 
 impl PaperUav {
     pub fn new(model: &Arc<Model>, mode: NavMode) -> Self {
-        PaperUav { mode, model: Arc::clone(model) }
+        PaperUav { mode, model: Arc::clone(model), waiting_since: None }
     }
 }
 
@@ -110,7 +113,19 @@ impl UavLaw for PaperUav {
         let along = match phase {
             Phase::Sweep(k) => {
                 let ys = seen.iter().map(|s| s.vehicle.pos.y);
-                entry_share(k, sweep, centre_x, &pos, ys, mean_x, &formation, m.scenario.uav.footprint_width, &m.uav)
+                match run_up(k, sweep, ys, m.scenario.uav.footprint_width, &m.uav) {
+                    Some(d) => {
+                        // Waits in the run-up for the UAVs it does not see, at most
+                        // uav.entry_wait from the first tick it waited (once a mission).
+                        let mut all_seen = visible.iter().all(|v| *v);
+                        if !all_seen {
+                            let since = *self.waiting_since.get_or_insert(x.tick);
+                            all_seen = x.tick.saturating_sub(since) as f64 * m.dt() >= m.uav.entry_wait;
+                        }
+                        entry_share(d, centre_x, &pos, mean_x, &formation, all_seen, &m.uav)
+                    }
+                    None => 1.0,
+                }
             }
             _ => 1.0,
         };

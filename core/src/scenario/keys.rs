@@ -37,6 +37,7 @@ pub mod defaults {
     pub const UAV_LATERAL_LOOKAHEAD: f64 = 1.5;
     pub const UAV_ENTRY_TOLERANCE: f64 = 2.0;
     pub const UAV_ENTRY_RUN_UP: f64 = 250.0;
+    pub const UAV_ENTRY_WAIT: f64 = 120.0;
     pub const UAV_TURN_MARGIN: f64 = 400.0;
     pub const UAV_SENSING_ZONE: f64 = 50.0;
     pub const UAV_PROTECTED_RADIUS: f64 = 20.0;
@@ -269,6 +270,9 @@ section! {
         /// slow down for `uav.entry_tolerance` (docs/laws.md "UAV guidance: into formation
         /// before the first column").
         entry_run_up: f64 = (d::UAV_ENTRY_RUN_UP) => range(open(0.0), closed(MAX_LEN));
+        /// s: how long a UAV that does not see every other UAV waits in that run-up for
+        /// them before it goes on (same section).
+        entry_wait: f64 = (d::UAV_ENTRY_WAIT) => range(closed(0.0), closed(1e6));
         /// m of C_k: how far past the edge before the next column, m.
         turn_margin: f64 = (d::UAV_TURN_MARGIN) => range(closed(0.0), closed(MAX_LEN));
         /// eps of the UAV shell, m.
