@@ -33,15 +33,27 @@ pub struct LaunchOpts {
     pub faults: Vec<(AgentId, String)>,
     /// Extra arguments for the world (e.g. `--tick-deadline-ms 500`).
     pub world_args: Vec<String>,
+    /// A run over two hosts: this host's gateway listens here, and these agents are
+    /// not started here (they join from the other host, `cordon join`).
+    pub listen: Option<Listen>,
+}
+
+/// `cordon run --listen EP --remote SET`.
+#[derive(Debug, Clone)]
+pub struct Listen {
+    /// The only endpoint the gateway listens on (`tcp/IP:PORT`).
+    pub endpoint: String,
+    /// The agents on the other host.
+    pub remote: cordon_bus::relay::AgentSet,
 }
 
 /// A spawned child and what it is.
-struct Proc {
-    name: String,
-    child: Child,
+pub(crate) struct Proc {
+    pub(crate) name: String,
+    pub(crate) child: Child,
 }
 
-fn command(bin_dir: &Path, exe: &str, pgid: Option<i32>) -> Command {
+pub(crate) fn command(bin_dir: &Path, exe: &str, pgid: Option<i32>) -> Command {
     let mut c = Command::new(bin_dir.join(exe));
     c.process_group(pgid.unwrap_or(0));
     // SAFETY: prctl is async-signal-safe; the closure only calls it.
@@ -63,7 +75,7 @@ pub fn default_run_id(model: &Model) -> String {
 }
 
 /// Removes a file when dropped.
-struct RemoveOnDrop(PathBuf);
+pub(crate) struct RemoveOnDrop(pub(crate) PathBuf);
 
 impl Drop for RemoveOnDrop {
     fn drop(&mut self) {
@@ -71,7 +83,7 @@ impl Drop for RemoveOnDrop {
     }
 }
 
-fn signal_group(pgid: i32, sig: i32) {
+pub(crate) fn signal_group(pgid: i32, sig: i32) {
     // SAFETY: kill(2) on a process group we created.
     unsafe {
         libc::kill(-pgid, sig);
@@ -116,7 +128,18 @@ pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, LaunchError> {
             name: "coordinator".into(),
             child: c.spawn().map_err(|e| spawn_err("the coordinator".into(), e))?,
         });
+        if let Some(l) = &opts.listen {
+            let mut g = command(&opts.bin_dir, "cordon-gateway", Some(pgid));
+            g.arg("home");
+            common(&mut g);
+            g.arg("--listen").arg(&l.endpoint).arg("--remote").arg(l.remote.to_string());
+            g.arg("--world-pid").arg(pgid.to_string());
+            procs.push(Proc { name: "gateway".into(), child: g.spawn().map_err(|e| spawn_err("the gateway".into(), e))? });
+        }
         for agent in model.fleet().iter() {
+            if opts.listen.as_ref().is_some_and(|l| l.remote.contains(agent)) {
+                continue;
+            }
             let mut a = command(&opts.bin_dir, "cordon-agent", Some(pgid));
             common(&mut a);
             a.arg("--kind").arg(agent.kind.name()).arg("--id").arg(agent.index.to_string());
@@ -205,7 +228,7 @@ fn signal_pid(pid: i32, sig: i32) {
     }
 }
 
-fn stop_all(procs: &mut [Proc], pgid: i32, grace: Duration) {
+pub(crate) fn stop_all(procs: &mut [Proc], pgid: i32, grace: Duration) {
     let all_done = |procs: &mut [Proc]| procs.iter_mut().all(|p| matches!(p.child.try_wait(), Ok(Some(_))));
     let until = |procs: &mut [Proc], d: Duration| {
         let end = Instant::now() + d;

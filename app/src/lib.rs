@@ -9,6 +9,7 @@
 
 pub mod error;
 pub mod inproc;
+pub mod join;
 pub mod launch;
 pub mod malloc;
 pub mod replay;

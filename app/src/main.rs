@@ -3,7 +3,7 @@
 mod commands;
 
 use clap::{Parser, Subcommand};
-use commands::{check, clean, files, run, sweep};
+use commands::{check, clean, files, join, run, sweep};
 use cordon_bus::process::{init_tracing, Exit};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -19,6 +19,9 @@ struct Cli {
 enum Cmd {
     /// Fly a scenario's whole mission and write the run directory.
     Run(run::RunArgs),
+    /// Run this host's agents of a run whose world is on another host (started there
+    /// with `cordon run --listen`): a gateway and the agents of --agents (docs/hosts.md).
+    Join(join::JoinArgs),
     /// Many seeds in process on every core: per-seed rows (CSV), aggregate (JSON) and a
     /// markdown table on stdout. On a cluster: `--shard I/N` flies one slice of the seeds,
     /// `cordon sweep merge` joins the slices into the same files (docs/cluster.md).
@@ -79,6 +82,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let r = match cli.cmd {
         Cmd::Run(a) => run::run(&a),
+        Cmd::Join(a) => join::join(&a),
         Cmd::Check { scenario, seed, set, resolved, json } => {
             check::check(&scenario, seed, &set, resolved.as_deref(), json)
         }

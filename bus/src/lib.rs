@@ -82,6 +82,7 @@ mod messages;
 pub mod names;
 mod pinning;
 pub mod process;
+pub mod relay;
 #[cfg(feature = "rogue")]
 #[allow(missing_docs)]
 pub mod rogue;

@@ -175,6 +175,8 @@ pub enum Role {
     Observer,
     /// The short-lived node `remove_run` uses.
     Cleaner,
+    /// Node `k` of a host's gateway (`crate::relay`: 0 frames, 1 globals, 2 controls).
+    Gateway(u32),
 }
 
 /// `cordon/RUN/world`, `cordon/RUN/agent/7`, ...
@@ -186,6 +188,7 @@ pub fn node_name(run: &RunId, role: Role) -> String {
         Role::Auction(id) => format!("cordon/{}/auction/{id}", run.0),
         Role::Observer => format!("cordon/{}/observer/{}", run.0, std::process::id()),
         Role::Cleaner => format!("cordon/{}/cleaner/{}", run.0, std::process::id()),
+        Role::Gateway(k) => format!("cordon/{}/gateway/{k}", run.0),
     }
 }
 

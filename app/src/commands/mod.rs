@@ -3,6 +3,7 @@
 pub mod check;
 pub mod clean;
 pub mod files;
+pub mod join;
 pub mod run;
 pub mod sweep;
 

@@ -49,6 +49,15 @@ pub struct RunArgs {
     /// Override a scenario key: section.key=value (TOML value syntax). Repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+    /// A run over two hosts: this host's gateway listens on this endpoint only
+    /// (tcp/IP:PORT); the agents of --remote join from the other host with `cordon join`
+    /// (docs/hosts.md).
+    #[arg(long, value_name = "ENDPOINT", requires = "remote")]
+    pub listen: Option<String>,
+    /// With --listen: the agents that run on the other host (ugv:20..37,uav:2; ranges
+    /// inclusive); this host does not start them.
+    #[arg(long, value_name = "AGENTS", requires = "listen")]
+    pub remote: Option<String>,
 }
 
 /// Fly the mission; bad input (the scenario, an earlier run in the way) is refused
@@ -58,6 +67,9 @@ pub fn run(a: &RunArgs) -> Result<(), Exit> {
     let s = &model.scenario;
     let dir = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-s{}", s.run.name, s.run.seed)));
     run_dir::check(&dir, a.force).map_err(|e| Exit::Input(e.to_string()))?;
+    if a.inproc && a.listen.is_some() {
+        return Err(Exit::Input("--listen: not with --inproc (a run over two hosts is multi-process)".into()));
+    }
     if !a.inproc {
         if a.threads != 1 {
             return Err(Exit::Input(
@@ -132,7 +144,16 @@ pub fn run_multiprocess(model: &Model, dir: &Path, a: &RunArgs) -> Result<(), Ex
         .ok()
         .and_then(|p| p.parent().map(Path::to_path_buf))
         .ok_or_else(|| Exit::Run("cannot locate the cordon binaries".into()))?;
+    let listen = match (&a.listen, &a.remote) {
+        (Some(endpoint), Some(remote)) => Some(launch::Listen {
+            endpoint: check_endpoint(endpoint).map_err(|e| Exit::Input(format!("--listen {e}")))?,
+            remote: cordon_bus::relay::AgentSet::parse(remote, &model.fleet())
+                .map_err(|e| Exit::Input(format!("--remote {e}")))?,
+        }),
+        _ => None,
+    };
     let opts = launch::LaunchOpts {
+        listen,
         bin_dir,
         out: dir.to_path_buf(),
         run_id: a.run_id.clone().unwrap_or_else(|| launch::default_run_id(model)),
@@ -164,6 +185,15 @@ pub fn run_multiprocess(model: &Model, dir: &Path, a: &RunArgs) -> Result<(), Ex
         dir.display()
     );
     Ok(())
+}
+
+/// `tcp/HOST:PORT` (the one transport of the gateway).
+pub fn check_endpoint(e: &str) -> Result<String, String> {
+    let rest = e.strip_prefix("tcp/").ok_or_else(|| format!("{e:?}: expected tcp/HOST:PORT"))?;
+    match rest.rsplit_once(':') {
+        Some((host, port)) if !host.is_empty() && port.parse::<u16>().is_ok() => Ok(e.to_string()),
+        _ => Err(format!("{e:?}: expected tcp/HOST:PORT with a port 0..=65535")),
+    }
 }
 
 /// Draw the run's figures from what the figure recorder kept; a plotting problem is a

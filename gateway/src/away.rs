@@ -1,0 +1,241 @@
+//! `cordon-gateway join`: another host's gateway. Asks the first host for the run,
+//! writes its scenario here, re-publishes the first host's samples in this host's
+//! iceoryx2 domain and relays the local agents' controls and lifecycle back
+//! (`cordon_bus::relay::away`).
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{mpsc, Arc};
+use std::time::{Duration, Instant};
+
+use cordon_bus::process::stop_requested;
+use cordon_bus::relay::{fingerprint, AgentSet, AwayReader, AwayWriter, Relayed};
+use cordon_bus::wire::STATE_EXITING;
+use cordon_bus::BusSpec;
+use zenoh::qos::{CongestionControl, Priority};
+use zenoh::{Session, Wait};
+
+use crate::hello::{request, Hello};
+use crate::session::{key, Endpoint, PeerWatch};
+
+const SLICE: Duration = Duration::from_millis(20);
+/// After the stop frame: how long the local agents may take to leave.
+const LINGER: Duration = Duration::from_secs(3);
+
+/// Why joining failed.
+#[derive(Debug)]
+pub enum JoinError {
+    /// Bad input or a refused handshake (exit 2).
+    Input(String),
+    /// Anything else (exit 1).
+    Run(String),
+}
+
+/// What `join` was given.
+pub struct Join {
+    pub endpoint: Endpoint,
+    pub agents: String,
+    pub timeout: Duration,
+}
+
+/// Asks for the run until `timeout`; the error names the endpoint.
+fn handshake(session: &Session, j: &Join) -> Result<Hello, JoinError> {
+    let deadline = Instant::now() + j.timeout;
+    let req = request(&fingerprint(), &j.agents);
+    let ep = j.endpoint.as_str();
+    loop {
+        let left = deadline.saturating_duration_since(Instant::now());
+        if left.is_zero() {
+            return Err(JoinError::Run(format!(
+                "gateway: cannot reach the first host at {ep} within {} s (nothing answers there)",
+                j.timeout.as_secs_f32()
+            )));
+        }
+        let replies = session
+            .get("cordon/*/hello")
+            .payload(req.clone())
+            .timeout(left.min(Duration::from_millis(500)))
+            .wait()
+            .map_err(|e| JoinError::Run(format!("zenoh: hello: {e}")))?;
+        while let Ok(r) = replies.recv() {
+            match r.result() {
+                Ok(s) => {
+                    let text = String::from_utf8_lossy(&s.payload().to_bytes()).into_owned();
+                    return Hello::parse(&text).map_err(|e| JoinError::Run(format!("gateway: from {ep}: {e}")));
+                }
+                Err(e) => {
+                    let why = String::from_utf8_lossy(&e.payload().to_bytes()).into_owned();
+                    return Err(JoinError::Input(format!("gateway: the first host at {ep} refused: {why}")));
+                }
+            }
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+/// Joins the run at `j.endpoint`; prints `joined RUN STRATEGY SCENARIO_FILE` on stdout
+/// once this host's side is up (the launcher starts the agents then), and runs until
+/// the stop frame and the agents' exit.
+pub fn run(j: Join) -> Result<(), JoinError> {
+    let session = crate::session::open(&j.endpoint).map_err(JoinError::Run)?;
+    let hello = handshake(&session, &j)?;
+    let file = std::env::temp_dir().join(format!("cordon-join-{}.toml", hello.run_id));
+    let r = serve(&session, &j, &hello, &file);
+    let _ = std::fs::remove_file(&file);
+    let _ = session.close().wait();
+    r
+}
+
+fn serve(session: &Session, j: &Join, hello: &Hello, file: &PathBuf) -> Result<(), JoinError> {
+    std::fs::write(file, &hello.scenario)
+        .map_err(|e| JoinError::Run(format!("gateway: cannot write {}: {e}", file.display())))?;
+    let model = cordon_bus::args::load_model(file, &[]).map_err(|e| JoinError::Run(format!("gateway: {e}")))?;
+    let strategy = hello.strategy.parse().map_err(|e| JoinError::Run(format!("gateway: strategy: {e}")))?;
+    let spec = BusSpec::for_model(&hello.run_id, &model, strategy).map_err(|e| JoinError::Run(format!("{e}")))?;
+    let local = AgentSet::parse(&hello.agents, &spec.shape.fleet).map_err(JoinError::Run)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let finished = Arc::new(AtomicBool::new(false));
+    let (ready_tx, ready_rx) = mpsc::channel::<Result<(), String>>();
+    let ep = j.endpoint.as_str().to_string();
+    let t_down = {
+        let (spec, local, session, stop, finished, tx, ep) =
+            (spec.clone(), local.clone(), session.clone(), stop.clone(), finished.clone(), ready_tx.clone(), ep.clone());
+        std::thread::spawn(move || {
+            let r = down(&spec, &local, &session, &stop, &finished, &tx, &ep);
+            stop.store(true, Ordering::Release);
+            finished.store(true, Ordering::Release);
+            r
+        })
+    };
+    let t_up = {
+        let (spec, local, session, stop, finished, tx) =
+            (spec.clone(), local.clone(), session.clone(), stop.clone(), finished.clone(), ready_tx);
+        std::thread::spawn(move || {
+            let r = up(&spec, &local, &session, &stop, &finished, &tx);
+            finished.store(true, Ordering::Release);
+            r
+        })
+    };
+    let mut ready = 0;
+    while ready < 2 {
+        match ready_rx.recv_timeout(Duration::from_secs(30)) {
+            Ok(Ok(())) => ready += 1,
+            Ok(Err(e)) => return Err(JoinError::Run(e)),
+            Err(_) => break,
+        }
+    }
+    println!("joined {} {} {}", hello.run_id, hello.strategy, file.display());
+    let results = [t_down.join(), t_up.join()];
+    for r in results {
+        match r {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => return Err(JoinError::Run(e)),
+            Err(_) => return Err(JoinError::Run("gateway: a relay thread panicked".into())),
+        }
+    }
+    if !stop.load(Ordering::Acquire) {
+        return Err(JoinError::Run("gateway: ended before the run's stop frame".into()));
+    }
+    Ok(())
+}
+
+/// The first host's samples, re-published here.
+fn down(
+    spec: &BusSpec,
+    local: &AgentSet,
+    session: &Session,
+    stop: &AtomicBool,
+    finished: &AtomicBool,
+    ready: &mpsc::Sender<Result<(), String>>,
+    ep: &str,
+) -> Result<(), String> {
+    let sub = session.declare_subscriber(key(spec.run.as_str(), "down")).wait();
+    let writer = AwayWriter::new(spec, local).map_err(|e| format!("gateway: {e}"));
+    let (sub, mut writer) = match (sub, writer) {
+        (Ok(s), Ok(w)) => (s, w),
+        (Err(e), _) => {
+            let _ = ready.send(Err(format!("zenoh: declare subscriber: {e}")));
+            return Err("zenoh subscriber".into());
+        }
+        (_, Err(e)) => {
+            let _ = ready.send(Err(e.clone()));
+            return Err(e);
+        }
+    };
+    let _ = ready.send(Ok(()));
+    let mut peer = PeerWatch::default();
+    loop {
+        match sub.recv_timeout(SLICE) {
+            Ok(Some(s)) => {
+                if let Relayed::Frame { stop: true, .. } =
+                    writer.publish(&s.payload().to_bytes()).map_err(|e| format!("gateway: {e}"))?
+                {
+                    stop.store(true, Ordering::Release);
+                    // keep the publishers until the agents have read the stop
+                    while !finished.load(Ordering::Acquire) {
+                        writer.housekeep();
+                        std::thread::sleep(Duration::from_millis(10));
+                    }
+                    return Ok(());
+                }
+            }
+            Ok(None) => writer.housekeep(),
+            Err(e) => return Err(format!("zenoh: receive: {e}")),
+        }
+        if finished.load(Ordering::Acquire) || stop_requested() {
+            return Err("gateway: stopped before the run's stop frame".into());
+        }
+        if peer.lost(session) {
+            return Err(format!("gateway: lost the first host at {ep}"));
+        }
+    }
+}
+
+/// The local agents' answers, relayed there.
+fn up(
+    spec: &BusSpec,
+    local: &AgentSet,
+    session: &Session,
+    stop: &AtomicBool,
+    finished: &AtomicBool,
+    ready: &mpsc::Sender<Result<(), String>>,
+) -> Result<(), String> {
+    let publisher = session
+        .declare_publisher(key(spec.run.as_str(), "up"))
+        .congestion_control(CongestionControl::Block)
+        .priority(Priority::RealTime)
+        .express(true)
+        .wait();
+    let reader = AwayReader::new(spec, local).map_err(|e| format!("gateway: {e}"));
+    let (publisher, mut reader) = match (publisher, reader) {
+        (Ok(p), Ok(r)) => (p, r),
+        (Err(e), _) => {
+            let _ = ready.send(Err(format!("zenoh: declare publisher: {e}")));
+            return Err("zenoh publisher".into());
+        }
+        (_, Err(e)) => {
+            let _ = ready.send(Err(e.clone()));
+            return Err(e);
+        }
+    };
+    let _ = ready.send(Ok(()));
+    let mut out = Vec::new();
+    let mut stopped_at: Option<Instant> = None;
+    loop {
+        out.clear();
+        reader.poll(SLICE, &mut out).map_err(|e| format!("gateway: {e}"))?;
+        for b in out.drain(..) {
+            publisher.put(b).wait().map_err(|e| format!("zenoh: put: {e}"))?;
+        }
+        if finished.load(Ordering::Acquire) {
+            return Ok(());
+        }
+        if stop.load(Ordering::Acquire) {
+            let t = *stopped_at.get_or_insert_with(Instant::now);
+            let all_left = reader.states().all(|(_, s)| s.is_none_or(|s| s == STATE_EXITING));
+            if all_left || t.elapsed() >= LINGER {
+                return Ok(());
+            }
+        }
+    }
+}
