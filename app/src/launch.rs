@@ -134,7 +134,10 @@ pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, LaunchError> {
             common(&mut g);
             g.arg("--listen").arg(&l.endpoint).arg("--remote").arg(l.remote.to_string());
             g.arg("--world-pid").arg(pgid.to_string());
-            procs.push(Proc { name: "gateway".into(), child: g.spawn().map_err(|e| spawn_err("the gateway".into(), e))? });
+            procs.push(Proc {
+                name: "gateway".into(),
+                child: g.spawn().map_err(|e| spawn_err("the gateway".into(), e))?,
+            });
         }
         for agent in model.fleet().iter() {
             if opts.listen.as_ref().is_some_and(|l| l.remote.contains(agent)) {

@@ -57,7 +57,7 @@ fn handshake(session: &Session, j: &Join) -> Result<Hello, JoinError> {
             .timeout(left.min(Duration::from_millis(500)))
             .wait()
             .map_err(|e| JoinError::Run(format!("zenoh: hello: {e}")))?;
-        while let Ok(r) = replies.recv() {
+        if let Ok(r) = replies.recv() {
             match r.result() {
                 Ok(s) => {
                     let text = String::from_utf8_lossy(&s.payload().to_bytes()).into_owned();
@@ -98,8 +98,15 @@ fn serve(session: &Session, j: &Join, hello: &Hello, file: &PathBuf) -> Result<(
     let (ready_tx, ready_rx) = mpsc::channel::<Result<(), String>>();
     let ep = j.endpoint.as_str().to_string();
     let t_down = {
-        let (spec, local, session, stop, finished, tx, ep) =
-            (spec.clone(), local.clone(), session.clone(), stop.clone(), finished.clone(), ready_tx.clone(), ep.clone());
+        let (spec, local, session, stop, finished, tx, ep) = (
+            spec.clone(),
+            local.clone(),
+            session.clone(),
+            stop.clone(),
+            finished.clone(),
+            ready_tx.clone(),
+            ep.clone(),
+        );
         std::thread::spawn(move || {
             let r = down(&spec, &local, &session, &stop, &finished, &tx, &ep);
             stop.store(true, Ordering::Release);

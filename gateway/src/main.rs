@@ -68,7 +68,8 @@ fn gateway(cmd: Cmd) -> Result<(), Exit> {
         Cmd::Home { run, listen, remote } => {
             session::check_endpoint(&listen).map_err(|e| Exit::Input(format!("--listen {e}")))?;
             let (model, spec) = run.setup()?;
-            let remote = AgentSet::parse(&remote, &spec.shape.fleet).map_err(|e| Exit::Input(format!("--remote {e}")))?;
+            let remote =
+                AgentSet::parse(&remote, &spec.shape.fleet).map_err(|e| Exit::Input(format!("--remote {e}")))?;
             let scenario = std::fs::read_to_string(&run.scenario)
                 .map_err(|e| Exit::Input(format!("{}: cannot read: {e}", run.scenario.display())))?;
             check_split(&model, &remote)?;

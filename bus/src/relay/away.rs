@@ -32,9 +32,7 @@ use crate::lifecycle::LifecycleWatch;
 use crate::limits::{EVENT_FRAME, EVENT_GLOBALS};
 use crate::names::{Role, Topic};
 use crate::roster::RosterWriter;
-use crate::services::{
-    self, ControlSubscriber, FramePublisher, GlobalsPublisher, GoalsPublisher, MessagesPublisher,
-};
+use crate::services::{self, ControlSubscriber, FramePublisher, GlobalsPublisher, GoalsPublisher, MessagesPublisher};
 use crate::spec::{BusSpec, WakeStrategy};
 use crate::wire::{
     join_id, split_id, Control, FrameHeader, Globals, GoalsHeader, Lifecycle, MessagesHeader, Roster, VehicleState,

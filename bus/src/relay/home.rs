@@ -272,7 +272,11 @@ impl HomeWriter {
                 for i in 0..d.count {
                     let Some(c) = d.item::<NoHeader, Control>(i) else { break };
                     let Some(s) = self.stands.get(c.id as usize).and_then(Option::as_ref) else {
-                        self.dropped.note(Topic::Control, Why::Unregistered, &format_args!("agent {} is not remote", c.id));
+                        self.dropped.note(
+                            Topic::Control,
+                            Why::Unregistered,
+                            &format_args!("agent {} is not remote", c.id),
+                        );
                         continue;
                     };
                     s.control.send_copy(c).map_err(|e| BusError::iox("gateway: send control", e))?;

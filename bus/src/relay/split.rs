@@ -1,7 +1,7 @@
 //! Which agents run on another host: `ugv:20..37,uav:2` (ranges inclusive).
 
-use core::fmt;
 use cordon_core::frame::{AgentId, Fleet, Kind};
+use core::fmt;
 
 /// A set of agents of a run, by fleet number, ascending.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
@@ -67,7 +67,9 @@ impl fmt::Display for AgentSet {
         while i < self.ids.len() {
             let a = self.ids[i];
             let mut j = i;
-            while j + 1 < self.ids.len() && self.ids[j + 1].kind == a.kind && self.ids[j + 1].index == self.ids[j].index + 1
+            while j + 1 < self.ids.len()
+                && self.ids[j + 1].kind == a.kind
+                && self.ids[j + 1].index == self.ids[j].index + 1
             {
                 j += 1;
             }
