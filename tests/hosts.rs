@@ -127,3 +127,69 @@ fn bad_split_arguments_are_refused_with_exit_2() {
     let out = Command::new(bin("cordon")).args(["join", "udp/x", "--agents", "ugv:0"]).output().expect("join");
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
 }
+
+/// `/proc/PID/cmdline` holds `word` as one argument.
+fn cmdline_has(pid: u32, word: &str) -> bool {
+    std::fs::read(format!("/proc/{pid}/cmdline")).is_ok_and(|c| c.split(|b| *b == 0).any(|a| a == word.as_bytes()))
+}
+
+#[test]
+fn a_killed_gateway_makes_its_agents_lost_and_spares_take_their_points() {
+    if !is_root() {
+        eprintln!("skipped: unshare --mount needs root");
+        return;
+    }
+    let _g = serial();
+    let dir = tmpdir("hosts-kill").join("run");
+    let run_id = format!("hosts-kill-{}", std::process::id());
+    let bin_dir = bin("cordon").parent().expect("bin dir").to_path_buf();
+    let child = Command::new("bash")
+        .arg(root().join("scripts/two-hosts.sh"))
+        .arg(paper())
+        .arg(&dir)
+        .arg("2")
+        .args(["--", "--set", "ugv.count=48", "--set", "run.max_time=300", "--run-id", &run_id])
+        .env("CORDON_BIN", &bin_dir)
+        .env("CORDON_PORT", free_port().to_string())
+        .env("CORDON_REMOTE", "ugv:30..37")
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("two-hosts.sh");
+    let script = child.id();
+    let start = Instant::now();
+    let mut seen: Vec<u32> = Vec::new();
+    let away = loop {
+        seen.extend(descendants(script).into_iter().filter(|p| !seen.contains(p)).collect::<Vec<_>>());
+        let ps = processes();
+        let agents = ps.iter().filter(|p| seen.contains(&p.pid) && p.comm == "cordon-agent").count();
+        let away =
+            ps.iter().find(|p| seen.contains(&p.pid) && p.comm == "cordon-gateway" && cmdline_has(p.pid, "join"));
+        if let (51, Some(g)) = (agents, away) {
+            break g.pid;
+        }
+        assert!(start.elapsed() < Duration::from_secs(30), "the run never came up");
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    // well into the tick loop (the assignment is done), then the other host's gateway dies
+    std::thread::sleep(Duration::from_secs(4));
+    // SAFETY: signalling a process of this test's run, by pid.
+    unsafe { libc::kill(away as i32, libc::SIGKILL) };
+    let out = child.wait_with_output().expect("wait");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "the run did not go on: {err}");
+    let s = cordon_testkit::summary(&dir);
+    let faults = s["faults"].as_array().cloned().unwrap_or_default();
+    let lost: Vec<_> =
+        faults.iter().filter(|f| f["what"].as_str().unwrap_or("").contains("died")).map(|f| f["who"].clone()).collect();
+    assert_eq!(lost.len(), 8, "ugv 30..37 lost: {faults:?}");
+    assert_eq!(s["fence_complete"], true, "spares took the points: {faults:?}");
+    // the lost ones that held a guard point gave it to a spare (the others were spares)
+    let reassigned = faults.iter().filter(|f| f["action"].as_str().unwrap_or("").contains("reassigned to ugv")).count();
+    assert!(reassigned >= 1, "{faults:?}");
+    assert_eq!(s["ticks"], 6000, "the mission went on to its end");
+    let alive: Vec<u32> = seen.iter().copied().filter(|&p| !gone(p)).collect();
+    assert!(alive.is_empty(), "processes of the run survived it: {alive:?}");
+    assert!(leftovers(&run_id).is_empty(), "host 1 left files");
+}
