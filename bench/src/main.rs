@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use cordon_bench::latency::{self, LatencyConfig};
 use cordon_bench::scale::{self, ScaleConfig};
-use cordon_bench::{mission, paper, BenchError};
+use cordon_bench::{hosts, mission, paper, BenchError};
 use cordon_bus::process::Exit;
 use cordon_bus::WakeStrategy;
 
@@ -39,6 +39,23 @@ enum Cmd {
         scenario: PathBuf,
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Override a scenario key: section.key=value (TOML value syntax). Repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// The mission with part of the agents on a second host (scripts/two-hosts.sh, root)
+    /// against all on one host, alternating: tick p50/p99 (docs/hosts.md).
+    Hosts {
+        #[arg(default_value = "scenarios/paper.toml")]
+        scenario: PathBuf,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Pairs of runs (local, two hosts), the order alternating.
+        #[arg(long, default_value_t = 3)]
+        rounds: u32,
+        /// The agents on the second host [default: the script's, half the UGVs and one UAV].
+        #[arg(long)]
+        remote: Option<String>,
         /// Override a scenario key: section.key=value (TOML value syntax). Repeatable.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
@@ -227,6 +244,11 @@ fn main() -> ExitCode {
             .map(|r| print!("{}", r.markdown())),
         Cmd::Paper { scenario, seed, set } => {
             paper::run(&scenario, seed, &set).map(|r| print!("{}", r.markdown())).map_err(exit)
+        }
+        Cmd::Hosts { scenario, seed, rounds, remote, set } => {
+            hosts::run(&hosts::HostsConfig { scenario, seed, rounds, remote, set })
+                .map(|r| print!("{}", r.markdown()))
+                .map_err(exit)
         }
         Cmd::Latency(a) => latency(a),
         Cmd::Scale(a) => scale(a),

@@ -1,0 +1,151 @@
+//! `cordon bench hosts`: the tick of the scenario's mission with part of the agents on a
+//! second host behind the gateway (`scripts/two-hosts.sh`: a private mount namespace,
+//! one Zenoh TCP session on 127.0.0.1) against all on one host, alternating in one
+//! session. Tick latency as the world measures it (frame published to the last control
+//! in, `summary.json` `tick_latency_us`), in microseconds.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use crate::BenchError;
+
+/// What to measure.
+#[derive(Debug, Clone)]
+pub struct HostsConfig {
+    /// The scenario file.
+    pub scenario: PathBuf,
+    /// Its seed.
+    pub seed: u64,
+    /// Pairs of runs (local, two hosts), the order alternating.
+    pub rounds: u32,
+    /// The agents on the second host (`CORDON_REMOTE` of the script; None: its default).
+    pub remote: Option<String>,
+    /// `--set` overrides.
+    pub set: Vec<String>,
+}
+
+/// One run's tick latency (us).
+#[derive(Debug, Clone, Copy)]
+pub struct Tick {
+    /// Median.
+    pub p50: f64,
+    /// 99th percentile.
+    pub p99: f64,
+}
+
+/// Every round's pair.
+#[derive(Debug, Clone)]
+pub struct HostsReport {
+    /// (all local, two hosts) per round.
+    pub rounds: Vec<(Tick, Tick)>,
+    /// The agents on the second host.
+    pub remote: String,
+}
+
+fn tick_of(dir: &Path) -> Result<Tick, BenchError> {
+    let f = dir.join("summary.json");
+    let text = std::fs::read_to_string(&f).map_err(|e| BenchError::io(format!("read {}", f.display()), &e))?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| BenchError::Io { op: format!("parse {}", f.display()), detail: e.to_string() })?;
+    let get = |k: &str| v["tick_latency_us"][k].as_f64();
+    match (get("p50"), get("p99")) {
+        (Some(p50), Some(p99)) => Ok(Tick { p50, p99 }),
+        _ => Err(BenchError::Io { op: format!("read {}", f.display()), detail: "no tick_latency_us".into() }),
+    }
+}
+
+fn status(what: &'static str, c: &mut Command) -> Result<(), BenchError> {
+    let out = c.output().map_err(|e| BenchError::io(format!("start the {what} run"), &e))?;
+    if out.status.success() {
+        return Ok(());
+    }
+    let err = String::from_utf8_lossy(&out.stderr);
+    let last = err.lines().filter(|l| l.starts_with("error")).last().unwrap_or("see its stderr").to_string();
+    Err(BenchError::Launch { strategy: what, detail: format!("{}: {last}", out.status) })
+}
+
+/// Runs the rounds.
+pub fn run(c: &HostsConfig) -> Result<HostsReport, BenchError> {
+    let bin = crate::paper::bin_dir()?;
+    let root = bin.parent().and_then(Path::parent).map(Path::to_path_buf).unwrap_or_default();
+    let script = root.join("scripts/two-hosts.sh");
+    // SAFETY: geteuid has no preconditions.
+    if unsafe { libc::geteuid() } != 0 {
+        return Err(BenchError::Arg {
+            arg: "hosts",
+            value: String::new(),
+            detail: "needs root (scripts/two-hosts.sh uses unshare --mount)".into(),
+        });
+    }
+    let mut sets: Vec<String> = Vec::new();
+    for s in &c.set {
+        sets.push("--set".into());
+        sets.push(s.clone());
+    }
+    let local_dir = root.join("runs/bench/hosts-local");
+    let two_dir = root.join("runs/bench/hosts-two");
+    let seed = c.seed.to_string();
+    let mut rounds = Vec::new();
+    for r in 0..c.rounds {
+        let mut pair = [None, None];
+        let order = if r % 2 == 0 { [0, 1] } else { [1, 0] };
+        for which in order {
+            if which == 0 {
+                let mut cmd = Command::new(bin.join("cordon"));
+                cmd.arg("run").arg(&c.scenario).args(["--seed", &seed, "--force", "--out"]).arg(&local_dir);
+                status("local", cmd.args(&sets).current_dir(&root))?;
+                pair[0] = Some(tick_of(&local_dir)?);
+            } else {
+                let mut cmd = Command::new("bash");
+                cmd.arg(&script).arg(&c.scenario).arg(&two_dir).arg(&seed).arg("--").arg("--force");
+                cmd.args(&sets).env("CORDON_BIN", &bin).current_dir(&root);
+                if let Some(remote) = &c.remote {
+                    cmd.env("CORDON_REMOTE", remote);
+                }
+                status("two-hosts", &mut cmd)?;
+                pair[1] = Some(tick_of(&two_dir)?);
+            }
+        }
+        if let [Some(a), Some(b)] = pair {
+            rounds.push((a, b));
+        }
+    }
+    Ok(HostsReport { rounds, remote: c.remote.clone().unwrap_or_else(|| "the script's default".into()) })
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    match v.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => v[n / 2],
+        n => (v[n / 2 - 1] + v[n / 2]) / 2.0,
+    }
+}
+
+impl HostsReport {
+    /// The markdown table: each round, then the medians and their ratio.
+    pub fn markdown(&self) -> String {
+        let mut s = format!(
+            "agents on the second host: {}\n\n| round | all local p50 us | p99 us | two hosts p50 us | p99 us | p50 ratio |\n| --- | --- | --- | --- | --- | --- |\n",
+            self.remote
+        );
+        for (i, (a, b)) in self.rounds.iter().enumerate() {
+            s.push_str(&format!(
+                "| {} | {:.0} | {:.0} | {:.0} | {:.0} | {:.2} |\n",
+                i + 1,
+                a.p50,
+                a.p99,
+                b.p50,
+                b.p99,
+                b.p50 / a.p50
+            ));
+        }
+        let m = |f: fn(&(Tick, Tick)) -> f64| median(self.rounds.iter().map(f).collect());
+        let (a50, a99, b50, b99) = (m(|r| r.0.p50), m(|r| r.0.p99), m(|r| r.1.p50), m(|r| r.1.p99));
+        s.push_str(&format!(
+            "| median | {a50:.0} | {a99:.0} | {b50:.0} | {b99:.0} | {:.2} |\n",
+            b50 / a50
+        ));
+        s
+    }
+}
