@@ -124,6 +124,14 @@ fn bad_split_arguments_are_refused_with_exit_2() {
         .expect("cordon run");
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--remote"));
+    let out = Command::new(bin("cordon"))
+        .args(["run", &paper().to_string_lossy(), "--listen", "tcp/127.0.0.1:1", "--remote", "ugv:30..37"])
+        .args(["--set", "ugv.assignment=auction"])
+        .current_dir(root())
+        .output()
+        .expect("cordon run");
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("auction"));
     let out = Command::new(bin("cordon")).args(["join", "udp/x", "--agents", "ugv:0"]).output().expect("join");
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
 }

@@ -60,7 +60,7 @@ fn status(what: &'static str, c: &mut Command) -> Result<(), BenchError> {
         return Ok(());
     }
     let err = String::from_utf8_lossy(&out.stderr);
-    let last = err.lines().filter(|l| l.starts_with("error")).last().unwrap_or("see its stderr").to_string();
+    let last = err.lines().rfind(|l| l.starts_with("error")).unwrap_or("see its stderr").to_string();
     Err(BenchError::Launch { strategy: what, detail: format!("{}: {last}", out.status) })
 }
 
@@ -142,10 +142,7 @@ impl HostsReport {
         }
         let m = |f: fn(&(Tick, Tick)) -> f64| median(self.rounds.iter().map(f).collect());
         let (a50, a99, b50, b99) = (m(|r| r.0.p50), m(|r| r.0.p99), m(|r| r.1.p50), m(|r| r.1.p99));
-        s.push_str(&format!(
-            "| median | {a50:.0} | {a99:.0} | {b50:.0} | {b99:.0} | {:.2} |\n",
-            b50 / a50
-        ));
+        s.push_str(&format!("| median | {a50:.0} | {a99:.0} | {b50:.0} | {b99:.0} | {:.2} |\n", b50 / a50));
         s
     }
 }

@@ -157,7 +157,13 @@ fn down(
     ep: &str,
 ) -> Result<(), String> {
     let sub = session.declare_subscriber(key(spec.run.as_str(), "down")).wait();
-    let writer = AwayWriter::new(spec, local).map_err(|e| format!("gateway: {e}"));
+    let writer = AwayWriter::new(spec, local).map_err(|e| match e.to_string() {
+        m if m.contains("roster") => format!(
+            "gateway: this host already holds the run's roster ({m}): is the first host's world on this machine? \
+             `cordon join` needs a host of its own (on one machine: scripts/two-hosts.sh)"
+        ),
+        m => format!("gateway: {m}"),
+    });
     let (sub, mut writer) = match (sub, writer) {
         (Ok(s), Ok(w)) => (s, w),
         (Err(e), _) => {

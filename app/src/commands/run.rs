@@ -152,6 +152,16 @@ pub fn run_multiprocess(model: &Model, dir: &Path, a: &RunArgs) -> Result<(), Ex
         }),
         _ => None,
     };
+    let auction = model.scenario.ugv.assignment == cordon_core::scenario::AssignmentKind::Auction;
+    if auction
+        && listen.as_ref().is_some_and(|l| l.remote.agents().iter().any(|a| a.kind == cordon_core::frame::Kind::Ugv))
+    {
+        return Err(Exit::Input(
+            "--remote: ugv.assignment = \"auction\" runs among the UGV agents themselves and is not relayed between \
+             hosts; keep every UGV on this host or use another assignment"
+                .into(),
+        ));
+    }
     let opts = launch::LaunchOpts {
         listen,
         bin_dir,
