@@ -111,7 +111,7 @@ fn a_gateway_that_cannot_reach_its_peer_stops_within_5_s_naming_it() {
     let took = start.elapsed();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "joined nothing? {err}");
-    assert!(took < Duration::from_secs(7), "took {took:?}: {err}");
+    assert!(took < Duration::from_secs(5), "took {took:?}: {err}");
     assert!(err.contains(&ep), "the message names the endpoint: {err}");
 }
 
