@@ -54,7 +54,7 @@ pub struct Perception {
     /// The vehicles around the agent on the latest ticks, newest last (ascending ids).
     /// The vehicles around on each kept tick (ascending ids), each with whether its ids
     /// are those of the tick before.
-    history: VecDeque<(Vec<(usize, Vehicle, Option<Msg>)>, bool)>,
+    history: VecDeque<(Vec<Entry>, bool)>,
 }
 
 impl Perception {
@@ -114,7 +114,6 @@ impl Perception {
         }
         // history[newest - k] holds the vehicles around on tick - k
         let newest = self.history.len() - 1;
-        type Entry = (usize, Vehicle, Option<Msg>);
         let at = |k: usize| -> Option<&Vec<Entry>> { newest.checked_sub(k).map(|i| &self.history[i].0) };
         let lookup =
             |list: &Vec<Entry>, j: usize| list.binary_search_by_key(&j, |e| e.0).ok().map(|i| (list[i].1, list[i].2));
@@ -152,6 +151,9 @@ impl Perception {
         out
     }
 }
+
+/// One vehicle around the agent on a kept tick: its id, its state, its message.
+type Entry = (usize, Vehicle, Option<Msg>);
 
 /// The sorted, duplicate-free union of `a` (sorted, no duplicates) and `b` (ascending).
 fn union_sorted(a: &[usize], b: impl Iterator<Item = usize>) -> Vec<usize> {

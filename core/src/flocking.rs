@@ -147,7 +147,6 @@ pub fn run_up(
 /// other first) leaves slivers at its sides nobody covers. Slowing the approach until
 /// the formation is in shape and on the centreline gives it the time it needs.
 /// Measured: docs/experiments.md "Sweep coverage".
-#[allow(clippy::too_many_arguments)]
 pub fn entry_share(
     d: f64,
     centre_x: f64,
