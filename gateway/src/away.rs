@@ -146,6 +146,23 @@ fn serve(session: &Session, j: &Join, hello: &Hello, file: &PathBuf) -> Result<(
     Ok(())
 }
 
+/// A relay thread's start: its Zenoh end (`what`: "subscriber" or "publisher") and its
+/// iceoryx2 end, both or the first error, told to the thread waiting on `ready` too.
+fn started<Z, L>(
+    ready: &mpsc::Sender<Result<(), String>>,
+    what: &str,
+    zenoh: zenoh::Result<Z>,
+    local: Result<L, String>,
+) -> Result<(Z, L), String> {
+    let both = match (zenoh, local) {
+        (Ok(z), Ok(l)) => Ok((z, l)),
+        (Err(e), _) => Err(format!("zenoh: declare {what}: {e}")),
+        (_, Err(e)) => Err(e),
+    };
+    let _ = ready.send(both.as_ref().map(|_| ()).map_err(String::clone));
+    both
+}
+
 /// The first host's samples, re-published here.
 fn down(
     spec: &BusSpec,
@@ -164,18 +181,7 @@ fn down(
         ),
         m => format!("gateway: {m}"),
     });
-    let (sub, mut writer) = match (sub, writer) {
-        (Ok(s), Ok(w)) => (s, w),
-        (Err(e), _) => {
-            let _ = ready.send(Err(format!("zenoh: declare subscriber: {e}")));
-            return Err("zenoh subscriber".into());
-        }
-        (_, Err(e)) => {
-            let _ = ready.send(Err(e.clone()));
-            return Err(e);
-        }
-    };
-    let _ = ready.send(Ok(()));
+    let (sub, mut writer) = started(ready, "subscriber", sub, writer)?;
     let mut peer = PeerWatch::default();
     loop {
         match sub.recv_timeout(SLICE) {
@@ -220,18 +226,7 @@ fn up(
         .express(true)
         .wait();
     let reader = AwayReader::new(spec, local).map_err(|e| format!("gateway: {e}"));
-    let (publisher, mut reader) = match (publisher, reader) {
-        (Ok(p), Ok(r)) => (p, r),
-        (Err(e), _) => {
-            let _ = ready.send(Err(format!("zenoh: declare publisher: {e}")));
-            return Err("zenoh publisher".into());
-        }
-        (_, Err(e)) => {
-            let _ = ready.send(Err(e.clone()));
-            return Err(e);
-        }
-    };
-    let _ = ready.send(Ok(()));
+    let (publisher, mut reader) = started(ready, "publisher", publisher, reader)?;
     let mut out = Vec::new();
     let mut stopped_at: Option<Instant> = None;
     loop {
