@@ -48,7 +48,7 @@ enum Cmd {
         #[arg(long)]
         agents: String,
         /// Give up if the first host does not answer within this (s).
-        #[arg(long, default_value_t = 4.0)]
+        #[arg(long, default_value_t = 3.0)]
         timeout_s: f64,
     },
 }

@@ -15,7 +15,7 @@ pub struct JoinArgs {
     #[arg(long)]
     pub agents: String,
     /// Give up if the first host does not answer within this (s).
-    #[arg(long, default_value_t = 4.0)]
+    #[arg(long, default_value_t = 3.0)]
     pub timeout_s: f64,
 }
 
