@@ -10,6 +10,7 @@
 //! | `nan:N` | the control, from tick N | sends NaN |
 //! | `too-fast:N` | the control, from tick N | sends 1000 x the computed command |
 //! | `other-id:N` | after each control | also publishes a control claiming to be fleet number N |
+//! | `slow:US` | before each control | sleeps US microseconds more (a slow agent, `--clock real`) |
 
 use std::str::FromStr;
 
@@ -23,6 +24,7 @@ pub enum Fault {
     Nan(u64),
     TooFast(u64),
     OtherId(u32),
+    Slow(u64),
 }
 
 impl FromStr for Fault {
@@ -40,10 +42,11 @@ impl FromStr for Fault {
             "nan" => Fault::Nan(n()?),
             "too-fast" => Fault::TooFast(n()?),
             "other-id" => Fault::OtherId(u32::try_from(n()?).map_err(|_| format!("--fault {s:?}: id too large"))?),
+            "slow" => Fault::Slow(n()?),
             _ => {
                 return Err(format!(
-                    "--fault {s:?}: allowed never, ignore-term, hang, crash-at:N, nan:N, too-fast:N, other-id:N"
-                ))
+                "--fault {s:?}: allowed never, ignore-term, hang, crash-at:N, nan:N, too-fast:N, other-id:N, slow:US"
+            ))
             }
         })
     }
@@ -59,6 +62,7 @@ mod tests {
         assert_eq!("nan".parse(), Ok(Fault::Nan(0)));
         assert_eq!("other-id:7".parse(), Ok(Fault::OtherId(7)));
         assert_eq!("hang".parse(), Ok(Fault::Hang));
+        assert_eq!("slow:250000".parse(), Ok(Fault::Slow(250_000)));
         assert!("crash-at:x".parse::<Fault>().is_err());
         assert!("sleepy".parse::<Fault>().is_err());
     }

@@ -174,6 +174,11 @@ pub fn run(model: &Model, spec: &BusSpec, agent: AgentId, opts: &Options) -> Res
             goal_generation: generation,
         };
         let (mut u, answer) = me.step(&obs, globals.as_ref(), points);
+        let delay_us = u64::from(model.scenario.comm.compute_delay_us)
+            + if let Some(Fault::Slow(us)) = opts.fault { us } else { 0 };
+        if delay_us > 0 {
+            std::thread::sleep(std::time::Duration::from_micros(delay_us));
+        }
         match opts.fault {
             Some(Fault::Nan(n)) if tick >= n => u = V2::new(f64::NAN, f64::NAN),
             Some(Fault::TooFast(n)) if tick >= n => u *= 1000.0,

@@ -179,7 +179,15 @@ mod tests {
     use cordon_core::V2;
 
     fn comm(delay: u32, drop: f64, range: f64) -> Comm {
-        Comm { nav: Nav::Central, delay_ticks: delay, drop_prob: drop, range, uav_range: range, messages: false }
+        Comm {
+            nav: Nav::Central,
+            delay_ticks: delay,
+            drop_prob: drop,
+            range,
+            uav_range: range,
+            messages: false,
+            compute_delay_us: 0,
+        }
     }
 
     fn v(x: f64) -> Vehicle {

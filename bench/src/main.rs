@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use cordon_bench::latency::{self, LatencyConfig};
 use cordon_bench::scale::{self, ScaleConfig};
-use cordon_bench::{hosts, mission, paper, BenchError};
+use cordon_bench::{hosts, mission, paper, realtime, BenchError};
 use cordon_bus::process::Exit;
 use cordon_bus::WakeStrategy;
 
@@ -56,6 +56,26 @@ enum Cmd {
         /// The agents on the second host [default: the script's, half the UGVs and one UAV].
         #[arg(long)]
         remote: Option<String>,
+        /// Override a scenario key: section.key=value (TOML value syntax). Repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// The mission as real processes on the wall clock (`cordon run --clock real`) at
+    /// rising speed-ups beside the lockstep run: outcome and command ages, until it fails.
+    Realtime {
+        #[arg(default_value = "scenarios/paper.toml")]
+        scenario: PathBuf,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Speed-ups (simulated seconds per wall second), run in this order.
+        #[arg(long, default_value = "1,4,16,32,64,128", value_delimiter = ',')]
+        speeds: Vec<f64>,
+        /// --stale-ticks of every run.
+        #[arg(long, default_value_t = 5)]
+        stale_ticks: u64,
+        /// Run every speed (default: stop after the first failed one).
+        #[arg(long)]
+        all: bool,
         /// Override a scenario key: section.key=value (TOML value syntax). Repeatable.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
@@ -249,6 +269,10 @@ fn main() -> ExitCode {
             hosts::run(&hosts::HostsConfig { scenario, seed, rounds, remote, set })
                 .map(|r| print!("{}", r.markdown()))
                 .map_err(exit)
+        }
+        Cmd::Realtime { scenario, seed, speeds, stale_ticks, all, set } => {
+            let c = realtime::RealtimeConfig { scenario, seed, speeds, stale_ticks, all, set };
+            realtime::run(&c).map(|r| print!("{}", r.markdown())).map_err(exit)
         }
         Cmd::Latency(a) => latency(a),
         Cmd::Scale(a) => scale(a),

@@ -72,6 +72,7 @@ mod agent;
 pub mod args;
 pub mod auction;
 mod cleanup;
+pub mod clock;
 mod coordinator;
 pub mod deadlines;
 mod domain;

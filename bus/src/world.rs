@@ -93,6 +93,9 @@ pub struct WorldPort {
     need_globals: bool,
     /// Core leaders of the last published frame (Futex with pinning).
     leaders: Vec<u32>,
+    /// Real clock: every frame wakes every core's followers (a slow leader must not
+    /// hold its core's agents back; [`WorldPort::set_real_time`]).
+    wake_all: bool,
     /// What the world dropped (globals, goals, controls, lifecycle).
     dropped: Dropped,
     /// What each agent and the coordinator report they dropped (their latest count).
@@ -140,6 +143,7 @@ impl WorldPort {
             coordinator: None,
             need_globals: true,
             leaders: Vec::new(),
+            wake_all: false,
             dropped: Dropped::default(),
             peer_dropped: vec![0; n],
             coordinator_dropped: 0,
@@ -330,7 +334,7 @@ impl WorldPort {
                 // them directly; from now on the new leader sleeps on frame_seq.
                 // The stop frame wakes every core: no follower may miss it.
                 for (c, l) in new_leaders.iter().enumerate() {
-                    if header.is_stop() || self.leaders.get(c) != Some(l) {
+                    if header.is_stop() || self.wake_all || self.leaders.get(c) != Some(l) {
                         page.bump_core(c as u32);
                     }
                 }
@@ -380,15 +384,7 @@ impl WorldPort {
                 detail: format!("{} entries, the run has {n} agents", expected_ids_alive.len()),
             });
         }
-        if self.expected != expected_ids_alive || self.need_globals != need_globals {
-            self.expected.copy_from_slice(expected_ids_alive);
-            self.need_globals = need_globals;
-            if let Wake::Futex(page) = &self.wake {
-                page.set_core_targets(&self.core_plan(page).0);
-                page.set_needs_globals(need_globals);
-                page.set_target(self.target());
-            }
-        }
+        self.expect(expected_ids_alive, need_globals);
         // goals are read every tick (a rogue's are dropped as they come, not at the
         // next reassignment); the newest generation is kept for wait_goals
         self.drain_goals()?;
@@ -402,52 +398,20 @@ impl WorldPort {
                 Wake::Futex(page) => page.done_word(),
                 Wake::Events { .. } => 0,
             };
-            for sub in &self.controls {
-                while let Some(s) = sub.receive().map_err(|e| BusError::iox("receive control", e))? {
-                    let c = *s.payload();
-                    let from = s.header().publisher_id().value();
-                    drop(s);
-                    let id = match c.agent(&self.spec.shape.fleet) {
-                        Ok(a) => self.spec.shape.fleet.number(a),
-                        Err(e) => {
-                            self.dropped.note(Topic::Control, Why::Malformed, &e);
-                            continue;
-                        }
-                    };
-                    if self.registered[id].is_some_and(|p| p != from) {
-                        rogue.push((c.id, from));
-                        continue;
-                    }
-                    self.peer_dropped[id] = self.peer_dropped[id].max(c.dropped);
-                    if c.tick == tick && self.expected[id] && controls[id].is_none() {
-                        controls[id] = Some(c);
-                        outstanding -= 1;
-                    }
+            self.drain_controls(&mut rogue, |id, c| {
+                if c.tick == tick && controls[id].is_none() {
+                    controls[id] = Some(c);
+                    outstanding -= 1;
                 }
-            }
-            while let Some(s) = self.globals.receive().map_err(|e| BusError::iox("receive globals", e))? {
-                let w = *s.payload();
-                let from = s.header().publisher_id().value();
-                drop(s);
-                let g = match w.to_model(&self.spec.shape) {
-                    Ok(g) => g,
-                    Err(e) => {
-                        self.dropped.note(Topic::Globals, Why::Malformed, &e);
-                        continue;
-                    }
-                };
-                if self.coordinator.is_some_and(|c| c.globals != from) {
-                    self.dropped.note(Topic::Globals, Why::Unregistered, &format_args!("publisher {from:#x}"));
-                    continue;
-                }
-                self.coordinator_dropped = self.coordinator_dropped.max(w.dropped);
+            })?;
+            self.drain_globals(|g| {
                 if g.tick == tick && globals.is_none() {
                     globals = Some(g);
                     if need_globals {
                         outstanding -= 1;
                     }
                 }
-            }
+            })?;
             let now = Instant::now();
             if outstanding == 0 || now >= deadline {
                 break;
@@ -499,6 +463,129 @@ impl WorldPort {
             waited: start.elapsed(),
             rogue,
         })
+    }
+
+    /// Remembers which agents (and whether the globals) the next frames expect: the
+    /// futex page's targets and core plan follow.
+    fn expect(&mut self, expected_ids_alive: &[bool], need_globals: bool) {
+        if self.expected != expected_ids_alive || self.need_globals != need_globals {
+            self.expected.copy_from_slice(expected_ids_alive);
+            self.need_globals = need_globals;
+            if let Wake::Futex(page) = &self.wake {
+                page.set_core_targets(&self.core_plan(page).0);
+                page.set_needs_globals(need_globals);
+                page.set_target(self.target());
+            }
+        }
+    }
+
+    /// Takes every control sample that has come: a malformed one is dropped and
+    /// counted, one from a publisher that is not the claimed agent's registered one goes
+    /// to `rogue`, and each one of an expected agent is handed to `take(fleet number, c)`.
+    fn drain_controls(
+        &mut self,
+        rogue: &mut Vec<(u32, u128)>,
+        mut take: impl FnMut(usize, crate::wire::Control),
+    ) -> Result<(), BusError> {
+        for sub in &self.controls {
+            while let Some(s) = sub.receive().map_err(|e| BusError::iox("receive control", e))? {
+                let c = *s.payload();
+                let from = s.header().publisher_id().value();
+                drop(s);
+                let id = match c.agent(&self.spec.shape.fleet) {
+                    Ok(a) => self.spec.shape.fleet.number(a),
+                    Err(e) => {
+                        self.dropped.note(Topic::Control, Why::Malformed, &e);
+                        continue;
+                    }
+                };
+                if self.registered[id].is_some_and(|p| p != from) {
+                    rogue.push((c.id, from));
+                    continue;
+                }
+                self.peer_dropped[id] = self.peer_dropped[id].max(c.dropped);
+                if self.expected[id] {
+                    take(id, c);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Takes every globals sample that has come from the registered coordinator (a
+    /// malformed or foreign one is dropped and counted) and hands it to `take`.
+    fn drain_globals(&mut self, mut take: impl FnMut(Globals)) -> Result<(), BusError> {
+        while let Some(s) = self.globals.receive().map_err(|e| BusError::iox("receive globals", e))? {
+            let w = *s.payload();
+            let from = s.header().publisher_id().value();
+            drop(s);
+            let g = match w.to_model(&self.spec.shape) {
+                Ok(g) => g,
+                Err(e) => {
+                    self.dropped.note(Topic::Globals, Why::Malformed, &e);
+                    continue;
+                }
+            };
+            if self.coordinator.is_some_and(|c| c.globals != from) {
+                self.dropped.note(Topic::Globals, Why::Unregistered, &format_args!("publisher {from:#x}"));
+                continue;
+            }
+            self.coordinator_dropped = self.coordinator_dropped.max(w.dropped);
+            take(g);
+        }
+        Ok(())
+    }
+
+    /// Real clock (docs/realtime.md): from now on every frame wakes every core's
+    /// followers, whatever their leader is doing.
+    pub fn set_real_time(&mut self) {
+        self.wake_all = true;
+    }
+
+    /// Real clock: sleeps until `deadline` (never waiting for anyone; the world's own
+    /// announcements kept alive every slice), then takes every control and globals
+    /// sample that came. `newest[id]` keeps agent `id`'s control of the highest tick
+    /// (<= `tick`) seen so far, `globals` the newest globals (tick <= `tick`). Returns
+    /// the rejected controls of unregistered publishers.
+    pub fn collect_newest(
+        &mut self,
+        tick: u64,
+        expected_ids_alive: &[bool],
+        deadline: Instant,
+        newest: &mut [Option<crate::wire::Control>],
+        globals: &mut Option<Globals>,
+    ) -> Result<Vec<(u32, u128)>, BusError> {
+        let n = self.spec.n_agents() as usize;
+        if expected_ids_alive.len() != n || newest.len() != n {
+            return Err(BusError::InvalidSize {
+                what: "expected_ids_alive",
+                detail: format!("{} entries, the run has {n} agents", expected_ids_alive.len()),
+            });
+        }
+        self.expect(expected_ids_alive, false);
+        loop {
+            let now = Instant::now();
+            if now >= deadline {
+                break;
+            }
+            std::thread::sleep(self.spec.slice.min(deadline - now));
+            self.announcer.housekeep();
+            self.roster.housekeep();
+            self.watch.poll()?;
+        }
+        self.drain_goals()?;
+        let mut rogue = Vec::new();
+        self.drain_controls(&mut rogue, |id, c| {
+            if c.tick <= tick && newest[id].is_none_or(|have| c.tick > have.tick) {
+                newest[id] = Some(c);
+            }
+        })?;
+        self.drain_globals(|g| {
+            if g.tick <= tick && globals.is_none_or(|have| g.tick > have.tick) {
+                *globals = Some(g);
+            }
+        })?;
+        Ok(rogue)
     }
 }
 

@@ -27,6 +27,7 @@ pub mod latency;
 pub mod mcap_export;
 pub mod output;
 pub mod progress;
+pub mod realtime;
 pub mod run_dir;
 pub mod runbin;
 pub mod verify;

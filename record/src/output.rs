@@ -164,6 +164,10 @@ pub struct Summary {
     /// `comm.messages` or `run.decentralised`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub decentralised: Option<DecentralisedSummary>,
+    /// A run on the wall clock (`--clock real`): command ages, stale commands, the
+    /// world's schedule.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub realtime: Option<crate::realtime::RealtimeSummary>,
 }
 
 /// Who took each decision (summary.json `decisions`).
@@ -262,6 +266,7 @@ impl Summary {
                     phi_error_samples: x.phi_error.count(),
                 }
             }),
+            realtime: None,
         }
     }
 

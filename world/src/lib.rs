@@ -6,6 +6,7 @@
 //! [`World::step`].
 
 pub mod node;
+mod realtime;
 pub mod world;
 
 pub use cordon_core::metrics::{Detection, Fault, Metrics};

@@ -2,6 +2,7 @@
 
 use clap::Parser;
 use cordon_bus::args::RunArgs;
+use cordon_bus::clock::ClockArgs;
 use cordon_bus::deadlines::DeadlineArgs;
 use cordon_bus::process::{init_tracing, Exit};
 use cordon_world::node::{run, Options};
@@ -21,6 +22,8 @@ struct Args {
     force: bool,
     #[command(flatten)]
     deadlines: DeadlineArgs,
+    #[command(flatten)]
+    clock: ClockArgs,
 }
 
 fn main() -> ExitCode {
@@ -30,7 +33,8 @@ fn main() -> ExitCode {
         let s = &model.scenario.run;
         let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-s{}", s.name, s.seed)));
         cordon_record::run_dir::check(&out, a.force).map_err(|e| Exit::Input(e.to_string()))?;
-        let opts = Options { out, force: a.force, deadlines: a.deadlines.deadlines() };
+        let clock = a.clock.clock().map_err(Exit::Input)?;
+        let opts = Options { out, force: a.force, deadlines: a.deadlines.deadlines(), clock };
         run(&model, &spec, &opts).map(|_| ()).map_err(|e| Exit::Run(e.to_string()))
     });
     match r {

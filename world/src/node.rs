@@ -10,6 +10,9 @@
 //!        -> World::step -> record }
 //! stop frame -> files flushed -> summary.json
 //! ```
+//! With `--clock real` every tick after tick 0 goes through [`crate::realtime`] instead
+//! of the gather: the same publish and the same apply ([`Ticking::apply`]), on the wall
+//! clock's schedule.
 //! The step is [`crate::World::step`], the very function the in-process runner calls.
 //! SIGINT / SIGTERM end the run cleanly at the end of the tick (`"interrupted": true`).
 
@@ -17,6 +20,7 @@ use cordon_core::index::ugv_index;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
+use cordon_bus::clock::Clock;
 use cordon_bus::process::{alive, install_signal_handlers, stop_requested};
 use cordon_bus::wire::STATE_ASSIGNING;
 use cordon_bus::{cleanup_dead_nodes, BusError, BusSpec, Deadlines, WorldPort};
@@ -57,29 +61,35 @@ pub struct Options {
     /// Replace an earlier run there.
     pub force: bool,
     pub deadlines: Deadlines,
+    /// Lockstep (the default) or the wall clock (docs/realtime.md).
+    pub clock: Clock,
 }
 
 /// One tick's answers, gathered over as many `collect` calls as the faults need.
-struct Gathered {
-    controls: Vec<Option<cordon_bus::wire::Control>>,
-    globals: Option<Globals>,
+pub(crate) struct Gathered {
+    pub(crate) controls: Vec<Option<cordon_bus::wire::Control>>,
+    pub(crate) globals: Option<Globals>,
     /// Agents (by fleet number) lost during this tick, with the reason.
-    lost: Vec<(usize, String)>,
+    pub(crate) lost: Vec<(usize, String)>,
     /// Controls from a publisher that is not the claimed agent's registered one.
-    rogue: Vec<(u32, u128)>,
+    pub(crate) rogue: Vec<(u32, u128)>,
+    /// Real clock: `stale[id]`, the agent's newest command is too old, it is stopped
+    /// (empty in lockstep).
+    pub(crate) stale: Vec<bool>,
 }
 
 /// Everything the world knows of its peers' processes.
-struct Peers {
-    fleet: Fleet,
-    pids: Vec<u32>,
-    coordinator: u32,
+pub(crate) struct Peers {
+    pub(crate) fleet: Fleet,
+    pub(crate) pids: Vec<u32>,
+    pub(crate) coordinator: u32,
 }
 
 fn gather(port: &mut WorldPort, world: &World, tick: u64, peers: &Peers, d: &Deadlines) -> Result<Gathered, NodeError> {
     let n = peers.pids.len();
     let mut expected: Vec<bool> = peers.fleet.iter().map(|a| world.alive(a)).collect();
-    let mut g = Gathered { controls: vec![None; n], globals: None, lost: Vec::new(), rogue: Vec::new() };
+    let mut g =
+        Gathered { controls: vec![None; n], globals: None, lost: Vec::new(), rogue: Vec::new(), stale: Vec::new() };
     // Tick 0 holds the assignment (or the agents' auction): the deadline counts from the
     // coordinator's globals, which come when it is done; until then it only has to live.
     let mut hard = (tick > 0).then(|| Instant::now() + d.tick);
@@ -174,94 +184,63 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
     let sc = &model.scenario;
     let max_ticks = (sc.run.max_time / sc.run.dt).ceil() as u64;
     let mut progress = Progress::new(spec.run.as_str(), max_ticks, sc.run.dt);
+    let mut tick_run = Ticking {
+        model,
+        spec,
+        fleet,
+        world: &mut world,
+        controls: &mut controls,
+        csv: &mut csv,
+        bin: &mut bin,
+        fig: &mut fig,
+    };
+    let mut real = match opts.clock {
+        Clock::Real { .. } => Some(crate::realtime::RealTime::new(&opts.clock, sc.run.dt, &out, fleet.len())?),
+        Clock::Lockstep => None,
+    };
     let result: Result<(), NodeError> = loop {
         if stop_requested() {
             interrupted = true;
             break Ok(());
         }
-        let frame = world.frame();
+        let frame = tick_run.world.frame();
         let tick = frame.tick;
+        if let Some(rt) = real.as_mut().filter(|_| tick > 0) {
+            match rt.tick(&mut port, &mut tick_run, &frame, &peers, &d) {
+                Ok(true) => break Ok(()),
+                Ok(false) => {
+                    progress.tick(tick);
+                    continue;
+                }
+                Err(e) => break Err(e),
+            }
+        }
         let t0 = Instant::now();
         // the messages first, so that an agent that sees the frame finds them; the frame
         // goes out in index order: each agent reads only the cells around it
-        if let Err(e) = port.publish_messages(tick, world.messages()) {
+        if let Err(e) = port.publish_messages(tick, tick_run.world.messages()) {
             break Err(e.into());
         }
         let grid = ugv_index(model, &frame);
         if let Err(e) = port.publish_frame(&frame, &grid) {
             break Err(e.into());
         }
-        let got = match gather(&mut port, &world, tick, &peers, &d) {
+        let got = match gather(&mut port, tick_run.world, tick, &peers, &d) {
             Ok(g) => g,
             Err(e) => break Err(e),
         };
         lat.record(t0.elapsed());
-        for (id, from) in &got.rogue {
-            world.metrics.rejected_controls += 1;
-            let who = fleet.agent(*id as usize).map_or_else(|| format!("id {id}"), |a| a.to_string());
-            tracing::warn!(
-                "tick {tick}: control for {who} from publisher {from:#x} rejected: not its registered publisher"
-            );
+        if let Some(rt) = real.as_mut() {
+            // tick 0 (the assignment) in lockstep; the wall clock starts after it
+            rt.start(&mut port, &got, t0);
         }
-        for (id, why) in &got.lost {
-            let Some(a) = fleet.agent(*id) else { continue };
-            tracing::warn!("tick {tick}: {a} lost: {why}");
-            world.mark_lost(a, why);
-            bin.event(Event::Lost { agent: a, why: why.clone() });
-        }
-        if !got.lost.is_empty() {
-            // iceoryx2's dead-node view: release what the dead process held.
-            match cleanup_dead_nodes(&spec.run) {
-                Ok(dead) => tracing::info!("cleaned {} dead iceoryx2 nodes", dead.len()),
-                Err(e) => tracing::warn!("dead-node cleanup: {e}"),
-            }
-        }
-        let Some(g) = got.globals else { break Err(NodeError::NoGlobals { waited: d.tick, tick }) };
-        if g.goal_generation != world.goals().generation {
-            match port.wait_goals(g.goal_generation, Instant::now() + d.tick) {
-                Ok(goals) => {
-                    let goals = goals.clone();
-                    world.set_goals(&goals);
-                }
-                Err(source) => break Err(NodeError::Goals { generation: g.goal_generation, source }),
-            }
-        }
-        for (i, v) in got.controls.iter().enumerate() {
-            let Some(a) = fleet.agent(i) else { continue };
-            let checked = v.map(|c| {
-                let answer = c.answer(&spec.shape).map_err(|e| e.to_string());
-                world.check_control(a.kind, c.value).and_then(|u| answer.map(|answer| (u, answer)))
-            });
-            let (u, answer) = match checked {
-                Some(Ok(ua)) => ua,
-                Some(Err(why)) => {
-                    world.metrics.rejected_controls += 1;
-                    tracing::warn!("tick {tick}: control of {a} rejected: {why}");
-                    bin.event(Event::Rejected { agent: a, why });
-                    (V2::zeros(), Answer::default())
-                }
-                None => (V2::zeros(), Answer::default()),
-            };
-            controls.set(a, u, answer);
-        }
-        let target = world.target_pos();
-        let done = world.step(&g, &controls);
-        let applied = world.applied().copied().unwrap_or(g);
-        let view = TickView {
-            frame: &frame,
-            globals: &applied,
-            goals: world.goals(),
-            min_sep_m: world.metrics.current_min_sep_m,
-            target,
-        };
-        if let Err(e) = csv.record(&view).and_then(|_| bin.record(&view)).and_then(|_| fig.record(&view)) {
-            break Err(e.into());
-        }
-        progress.tick(tick);
-        if done {
-            break Ok(());
+        match tick_run.apply(&mut port, &frame, got, &d) {
+            Ok(true) => break Ok(()),
+            Ok(false) => progress.tick(tick),
+            Err(e) => break Err(e),
         }
     };
+    let realtime = real.map(crate::realtime::RealTime::finish);
     progress.finish();
     let _ = port.publish_stop(world.tick(), world.time());
     note_dropped(&port, &mut world, fleet);
@@ -271,7 +250,10 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
     let mut s =
         Summary::new(model, &world.metrics, &world.fence_gaps(), "multiprocess", started.elapsed().as_secs_f64());
     s.processes = Some(2 + spec.n_agents() as usize);
-    s.tick_latency_us = Some(lat.summary());
+    match realtime {
+        Some(r) => s.realtime = Some(r?),
+        None => s.tick_latency_us = Some(lat.summary()),
+    }
     s.interrupted = interrupted;
     s.write(&out)?;
     fig.set_detection(world.metrics.detection.clone());
@@ -297,5 +279,98 @@ fn note_dropped(port: &WorldPort, world: &mut World, fleet: Fleet) {
     for (i, &n) in agents.iter().enumerate().filter(|(_, n)| **n > 0) {
         let who = fleet.agent(i).map_or_else(|| format!("agent {i}"), |a: AgentId| a.to_string());
         world.note_fault(&who, &format!("dropped {n} samples"), action);
+    }
+}
+
+/// What one tick's answers are applied to: the world, its controls, the recorders.
+pub(crate) struct Ticking<'a> {
+    pub(crate) model: &'a Model,
+    spec: &'a BusSpec,
+    fleet: Fleet,
+    pub(crate) world: &'a mut World,
+    controls: &'a mut Controls,
+    csv: &'a mut CsvLog,
+    bin: &'a mut RunBinWriter,
+    fig: &'a mut FigureRecorder,
+}
+
+impl Ticking<'_> {
+    /// Applies one tick's answers to frame(`frame.tick`): rejected and lost agents
+    /// noted, a new goal set taken, every control checked (a stale one replaced by the
+    /// vehicle's stop), the step, the records. Returns whether the mission is over.
+    pub(crate) fn apply(
+        &mut self,
+        port: &mut WorldPort,
+        frame: &cordon_core::frame::Frame,
+        got: Gathered,
+        d: &Deadlines,
+    ) -> Result<bool, NodeError> {
+        let (fleet, world, tick) = (self.fleet, &mut *self.world, frame.tick);
+        for (id, from) in &got.rogue {
+            world.metrics.rejected_controls += 1;
+            let who = fleet.agent(*id as usize).map_or_else(|| format!("id {id}"), |a| a.to_string());
+            tracing::warn!(
+                "tick {tick}: control for {who} from publisher {from:#x} rejected: not its registered publisher"
+            );
+        }
+        for (id, why) in &got.lost {
+            let Some(a) = fleet.agent(*id) else { continue };
+            tracing::warn!("tick {tick}: {a} lost: {why}");
+            world.mark_lost(a, why);
+            self.bin.event(Event::Lost { agent: a, why: why.clone() });
+        }
+        if !got.lost.is_empty() {
+            // iceoryx2's dead-node view: release what the dead process held.
+            match cleanup_dead_nodes(&self.spec.run) {
+                Ok(dead) => tracing::info!("cleaned {} dead iceoryx2 nodes", dead.len()),
+                Err(e) => tracing::warn!("dead-node cleanup: {e}"),
+            }
+        }
+        let Some(g) = got.globals else { return Err(NodeError::NoGlobals { waited: d.tick, tick }) };
+        if g.goal_generation != world.goals().generation {
+            match port.wait_goals(g.goal_generation, Instant::now() + d.tick) {
+                Ok(goals) => {
+                    let goals = goals.clone();
+                    world.set_goals(&goals);
+                }
+                Err(source) => return Err(NodeError::Goals { generation: g.goal_generation, source }),
+            }
+        }
+        for (i, v) in got.controls.iter().enumerate() {
+            let Some(a) = fleet.agent(i) else { continue };
+            if got.stale.get(i) == Some(&true) {
+                self.controls.set(a, world.stop_command(a), Answer::default());
+                continue;
+            }
+            let checked = v.map(|c| {
+                let answer = c.answer(&self.spec.shape).map_err(|e| e.to_string());
+                world.check_control(a.kind, c.value).and_then(|u| answer.map(|answer| (u, answer)))
+            });
+            let (u, answer) = match checked {
+                Some(Ok(ua)) => ua,
+                Some(Err(why)) => {
+                    world.metrics.rejected_controls += 1;
+                    tracing::warn!("tick {tick}: control of {a} rejected: {why}");
+                    self.bin.event(Event::Rejected { agent: a, why });
+                    (V2::zeros(), Answer::default())
+                }
+                None => (V2::zeros(), Answer::default()),
+            };
+            self.controls.set(a, u, answer);
+        }
+        let target = world.target_pos();
+        let done = world.step(&g, self.controls);
+        let applied = world.applied().copied().unwrap_or(g);
+        let view = TickView {
+            frame,
+            globals: &applied,
+            goals: world.goals(),
+            min_sep_m: world.metrics.current_min_sep_m,
+            target,
+        };
+        self.csv.record(&view)?;
+        self.bin.record(&view)?;
+        self.fig.record(&view)?;
+        Ok(done)
     }
 }

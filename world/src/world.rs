@@ -282,6 +282,25 @@ impl World {
         Ok(v)
     }
 
+    /// The command that stops `agent` (a stale command on the wall clock,
+    /// docs/realtime.md): a UGV's velocity 0; a UAV's deceleration -v / dt, within
+    /// `uav.max_accel`.
+    pub fn stop_command(&self, agent: AgentId) -> V2 {
+        match agent.kind {
+            Kind::Ugv => V2::zeros(),
+            Kind::Uav => {
+                let v = self.uavs.get(agent.index).map_or(V2::zeros(), |v| v.vel);
+                let w = -v / self.model.dt();
+                let max = self.model.scenario.uav.max_accel;
+                if w.norm() > max {
+                    w * (max / w.norm())
+                } else {
+                    w
+                }
+            }
+        }
+    }
+
     /// Whether a vehicle is alive.
     pub fn alive(&self, agent: AgentId) -> bool {
         match agent.kind {

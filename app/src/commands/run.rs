@@ -42,6 +42,8 @@ pub struct RunArgs {
     pub strategy: String,
     #[command(flatten)]
     pub deadlines: cordon_bus::deadlines::DeadlineArgs,
+    #[command(flatten)]
+    pub clock: cordon_bus::clock::ClockArgs,
     /// Fault tests: start one agent with an injected fault (KIND:ID:MODE[:ARG],
     /// see agent/src/faults.rs). Repeatable.
     #[arg(long, hide = true)]
@@ -70,13 +72,20 @@ pub fn run(a: &RunArgs) -> Result<(), Exit> {
     let model = model(&a.scenario, a.seed, a.set.clone())?;
     let s = &model.scenario;
     let dir = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-s{}", s.run.name, s.run.seed)));
-    run_dir::check(&dir, a.force).map_err(|e| Exit::Input(e.to_string()))?;
     if a.inproc && !a.external.is_empty() {
         return Err(Exit::Input("--external: only without --inproc (a vehicle of a multi-process run)".into()));
     }
     if a.inproc && a.listen.is_some() {
         return Err(Exit::Input("--listen: not with --inproc (a run over two hosts is multi-process)".into()));
     }
+    let clock = a.clock.clock().map_err(Exit::Input)?;
+    if a.inproc && clock != cordon_bus::clock::Clock::Lockstep {
+        return Err(Exit::Input(
+            "--clock real: not with --inproc (on the wall clock every vehicle is a process with its own loop)".into(),
+        ));
+    }
+    // the flags first: a wrong flag is named even where an earlier run is in the way
+    run_dir::check(&dir, a.force).map_err(|e| Exit::Input(e.to_string()))?;
     if !a.inproc {
         if a.threads != 1 {
             return Err(Exit::Input(
@@ -155,6 +164,7 @@ fn parse_external(z: &str, model: &Model) -> Result<cordon_core::frame::AgentId,
 pub fn run_multiprocess(model: &Model, dir: &Path, a: &RunArgs) -> Result<(), Exit> {
     let (strategy, faults) = (&a.strategy, &a.fault);
     let mut world_args = a.deadlines.to_args();
+    world_args.extend(a.clock.to_args());
     if a.force {
         world_args.push("--force".into());
     }
@@ -204,14 +214,27 @@ pub fn run_multiprocess(model: &Model, dir: &Path, a: &RunArgs) -> Result<(), Ex
         Err(e) => return Err(Exit::Run(e.to_string())),
     }
     let s = Summary::read(dir).map_err(|e| Exit::Run(e.to_string()))?;
-    let lat = s.tick_latency_us.as_ref();
+    let timing = match (&s.realtime, &s.tick_latency_us) {
+        (Some(r), _) => format!(
+            "wall clock x{} (achieved x{:.2}, {} late ticks), command age p50 {:.0} p99 {:.0} ticks ({:.0} / {:.0} us), \
+             {} stale",
+            r.speed,
+            r.achieved_speed,
+            r.late_ticks,
+            r.age_ticks.p50,
+            r.age_ticks.p99,
+            r.age_us.p50,
+            r.age_us.p99,
+            r.stale
+        ),
+        (None, Some(l)) => format!("tick latency p50 {:.0} us p99 {:.0} us", l.p50, l.p99),
+        (None, None) => "no tick timed".into(),
+    };
     println!(
-        "{}-s{}: {} processes, tick latency p50 {:.0} us p99 {:.0} us; go {}, {} columns swept, target {}; wrote {}",
+        "{}-s{}: {} processes, {timing}; go {}, {} columns swept, target {}; wrote {}",
         model.scenario.run.name,
         model.scenario.run.seed,
         s.processes.unwrap_or(0),
-        lat.map_or(f64::NAN, |l| l.p50),
-        lat.map_or(f64::NAN, |l| l.p99),
         opt(s.go_time_s),
         s.columns_swept,
         match &s.target.by {

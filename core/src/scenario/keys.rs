@@ -334,6 +334,10 @@ section! {
         /// Agents exchange neighbour messages (relayed by the world, one tick late):
         /// set by a law that needs them and by `run.decentralised`.
         messages: bool = (false) => any();
+        /// Wall time each agent process spends on top of its step before it publishes
+        /// its control, us (to sweep latency with `--clock real`; in lockstep it only
+        /// costs wall time; the in-process runner has no wall clock and ignores it).
+        compute_delay_us: u32 = (0) => int(0, 10_000_000);
     }
 }
 
