@@ -569,6 +569,10 @@ impl WorldPort {
                 break;
             }
             std::thread::sleep(self.spec.slice.min(deadline - now));
+            if let Wake::Events { inbox, .. } = &self.wake {
+                // the agents' notifications are not waited for, only drained
+                inbox.try_wait(|_| {}).map_err(|e| BusError::iox("drain world.ev", e))?;
+            }
             self.announcer.housekeep();
             self.roster.housekeep();
             self.watch.poll()?;

@@ -10,8 +10,8 @@
 //!        -> World::step -> record }
 //! stop frame -> files flushed -> summary.json
 //! ```
-//! With `--clock real` every tick after tick 0 goes through [`crate::realtime`] instead
-//! of the gather: the same publish and the same apply ([`Ticking::apply`]), on the wall
+//! With `--clock real` every tick after tick 0 goes through `world/src/realtime.rs` instead
+//! of the gather: the same publish and the same apply (`Ticking::apply`), on the wall
 //! clock's schedule.
 //! The step is [`crate::World::step`], the very function the in-process runner calls.
 //! SIGINT / SIGTERM end the run cleanly at the end of the tick (`"interrupted": true`).
@@ -195,7 +195,9 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
         fig: &mut fig,
     };
     let mut real = match opts.clock {
-        Clock::Real { .. } => Some(crate::realtime::RealTime::new(&opts.clock, sc.run.dt, &out, fleet.len())?),
+        Clock::Real { speed, stale_ticks } => {
+            Some(crate::realtime::RealTime::new(speed, stale_ticks, sc.run.dt, &out, fleet.len())?)
+        }
         Clock::Lockstep => None,
     };
     let result: Result<(), NodeError> = loop {

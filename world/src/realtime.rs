@@ -77,13 +77,10 @@ pub(crate) struct RealTime {
 }
 
 impl RealTime {
-    /// `clock` must be [`Clock::Real`]; `command_age.csv` is created in `dir`.
-    pub(crate) fn new(clock: &Clock, dt: f64, dir: &Path, n: usize) -> Result<Self, NodeError> {
-        let (speed, stale_ticks) = match *clock {
-            Clock::Real { speed, stale_ticks } => (speed, stale_ticks),
-            Clock::Lockstep => (1.0, 1),
-        };
-        let period = clock.period(dt).unwrap_or(Duration::from_secs_f64(dt));
+    /// A run at `speed` (simulated seconds per wall second) with ticks of `dt` s, stale
+    /// after `stale_ticks`, for `n` agents; `command_age.csv` is created in `dir`.
+    pub(crate) fn new(speed: f64, stale_ticks: u64, dt: f64, dir: &Path, n: usize) -> Result<Self, NodeError> {
+        let period = Clock::Real { speed, stale_ticks }.period(dt).unwrap_or_default();
         let now = Instant::now();
         Ok(RealTime {
             speed,
