@@ -168,6 +168,8 @@ def _loop(port, s, a, law, needs_globals, steps, loops):
             vx, vy = law(step)
             steps.append(time.perf_counter_ns() - ts)
             value = (float(vx), float(vy))
+        if s.compute_delay_us > 0:
+            time.sleep(s.compute_delay_us / 1e6)
         c = wire.Control(tick=tick, id=me, value=value, msg=nan8, phase=h.phase, column=h.column, heard=0, central=central)
         port.publish_control(c)
         loops.append(time.perf_counter_ns() - t0)

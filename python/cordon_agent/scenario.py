@@ -28,6 +28,7 @@ class Scenario:
     gain: float
     nav: str  # "central" | "local"
     messages: bool
+    compute_delay_us: int = 0  # comm.compute_delay_us: slept after each step (docs/realtime.md)
 
 
 def _set(doc: dict, file: str, kv: str) -> None:
@@ -92,7 +93,10 @@ def load(path: str, overrides=()) -> Scenario:
         gain=get("ugv", "gain", 0.5),
         nav=get("comm", "nav", "central", str),
         messages=get("comm", "messages", False, bool) or get("run", "decentralised", False, bool),
+        compute_delay_us=get("comm", "compute_delay_us", 0, int),
     )
+    if not 0 <= s.compute_delay_us <= 10_000_000:
+        raise ScenarioError(f"{path}: comm.compute_delay_us: allowed [0, 10000000]")
     if s.nav not in ("central", "local"):
         raise ScenarioError(f'{path}: comm.nav: expected "central" or "local", found {s.nav!r}')
     if not 0 < s.protected_radius < s.sensing_zone or s.length_unit <= 0:
