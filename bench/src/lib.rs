@@ -11,6 +11,7 @@
 //! | `cordon-bench latency [--agents 8,41,128,512] [--ticks N] [--out FILE]` | [`latency`]: the synthetic lockstep, broken into hops (markdown + CSV) |
 //! | `cordon-bench scale [--sizes 250,1000,4000,10000] [--procs 226,1016] [--ticks 200] [--threads 1] [--json]` | [`scale`]: the tick cost against the fleet size, in process (a child process per size) and as real processes |
 //! | `cordon-bench hosts [SCENARIO] [--seed N] [--rounds 3] [--remote SET] [--set k=v]...` | [`hosts`]: the mission with part of the agents on a second host behind the gateway against all local, alternating |
+//! | `cordon-bench live [SCENARIO] [--seed N] [--rounds 3]` | [`live`]: the tick with `cordon run --live` and a Foxglove client reading every channel, against without, alternating |
 //! | `cordon-bench realtime [SCENARIO] [--speeds 1,4,16,64] [--all] [--set k=v]...` | [`realtime`]: the mission on the wall clock at rising speed-ups beside the lockstep: outcome and command ages |
 //! | `cordon-bench scale-child ...` (hidden) | [`scale::child`]: one in-process size of `scale` |
 //! | `cordon-bench child ROLE ...` (hidden) | [`latency::child`]: the synthetic lockstep's processes and the ping-pong sides |
@@ -23,6 +24,7 @@
 mod error;
 pub mod hosts;
 pub mod latency;
+pub mod live;
 pub mod mission;
 pub mod paper;
 pub mod realtime;

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use cordon_bench::latency::{self, LatencyConfig};
 use cordon_bench::scale::{self, ScaleConfig};
-use cordon_bench::{hosts, mission, paper, realtime, BenchError};
+use cordon_bench::{hosts, live, mission, paper, realtime, BenchError};
 use cordon_bus::process::Exit;
 use cordon_bus::WakeStrategy;
 
@@ -59,6 +59,17 @@ enum Cmd {
         /// Override a scenario key: section.key=value (TOML value syntax). Repeatable.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+    },
+    /// The tick with `cordon run --live` and a Foxglove client reading every channel,
+    /// against without, alternating in one session.
+    Live {
+        #[arg(default_value = "scenarios/paper.toml")]
+        scenario: PathBuf,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Pairs of runs (without, with), the order alternating.
+        #[arg(long, default_value_t = 3)]
+        rounds: u32,
     },
     /// The mission as real processes on the wall clock (`cordon run --clock real`) at
     /// rising speed-ups beside the lockstep run: outcome and command ages, until it fails.
@@ -273,6 +284,9 @@ fn main() -> ExitCode {
         Cmd::Realtime { scenario, seed, speeds, stale_ticks, all, set } => {
             let c = realtime::RealtimeConfig { scenario, seed, speeds, stale_ticks, all, set };
             realtime::run(&c).map(|r| print!("{}", r.markdown())).map_err(exit)
+        }
+        Cmd::Live { scenario, seed, rounds } => {
+            live::run(&scenario, seed, rounds).map(|r| print!("{}", r.markdown())).map_err(exit)
         }
         Cmd::Latency(a) => latency(a),
         Cmd::Scale(a) => scale(a),

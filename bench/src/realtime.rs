@@ -40,11 +40,19 @@ pub struct Row {
 }
 
 impl Row {
-    /// The mission succeeded: the go came, no shell was breached, every column was swept
-    /// with at least 99 % coverage, the target was found.
+    /// The world kept its schedule: simulated time ran at least 95 % of the speed asked
+    /// for (always, in lockstep).
+    pub fn on_schedule(&self) -> bool {
+        self.summary.realtime.as_ref().is_none_or(|r| r.achieved_speed >= 0.95 * r.speed)
+    }
+
+    /// The mission succeeded at its speed: the world kept its schedule, the go came, no
+    /// shell was breached, every column was swept with at least 99 % coverage, the target
+    /// was found.
     pub fn success(&self) -> bool {
         let s = &self.summary;
-        s.go_time_s.is_some()
+        self.on_schedule()
+            && s.go_time_s.is_some()
             && s.shell_breaches == 0
             && s.columns_swept as usize == s.coverage.len()
             && s.coverage.iter().all(|&c| c >= 0.99)
@@ -119,10 +127,10 @@ impl RealtimeReport {
     /// The markdown table, then the headline.
     pub fn markdown(&self) -> String {
         let mut s = String::from(
-            "| clock | wall s | achieved x | late ticks | go s | go/bound | breaches | min sep m | coverage min | target | \
+            "| clock | wall s | achieved x | on schedule | late ticks | go s | go/bound | breaches | min sep m | coverage min | target | \
              age p50 ticks | age p99 ticks | age p99 ms | stale vehicle-ticks | stale vehicles | outcome |\n",
         );
-        s.push_str(&"| --- ".repeat(16));
+        s.push_str(&"| --- ".repeat(17));
         s.push_str("|\n");
         for r in &self.rows {
             let m = &r.summary;
@@ -131,10 +139,11 @@ impl RealtimeReport {
             let cov = m.coverage.iter().copied().fold(f64::INFINITY, f64::min);
             let cell = |f: &dyn Fn(&cordon_record::realtime::RealtimeSummary) -> String| rt.map_or("-".into(), f);
             s.push_str(&format!(
-                "| {} | {:.1} | {} | {} | {} | {} | {} | {:.1} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+                "| {} | {:.1} | {} | {} | {} | {} | {} | {} | {:.1} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
                 r.speed.map_or("lockstep".into(), |x| format!("real x{x}")),
                 r.wall_s,
                 cell(&|t| format!("{:.2}", t.achieved_speed)),
+                if r.on_schedule() { "yes" } else { "no" },
                 cell(&|t| t.late_ticks.to_string()),
                 opt(m.go_time_s, 1),
                 opt(ratio, 3),
@@ -151,7 +160,9 @@ impl RealtimeReport {
             ));
         }
         match self.headline() {
-            Some(x) => s.push_str(&format!("\nThe mission still succeeds at x{x} on the wall clock.\n")),
+            Some(x) => s.push_str(&format!(
+                "\nThe mission succeeds, with the world on schedule, up to x{x} on the wall clock.\n"
+            )),
             None => s.push_str("\nThe mission failed at every speed tried.\n"),
         }
         s

@@ -24,6 +24,7 @@ pub mod error;
 pub mod figures;
 pub mod hash;
 pub mod latency;
+pub mod live;
 pub mod mcap_export;
 pub mod output;
 pub mod progress;

@@ -70,7 +70,7 @@ fn ts(t: f64) -> Timestamp {
 }
 
 /// Simulated time `t` [s] as nanoseconds.
-fn ns(t: f64) -> u64 {
+pub(crate) fn ns(t: f64) -> u64 {
     (t.max(0.0) * 1e9).round() as u64
 }
 
@@ -113,7 +113,7 @@ fn square(c: V2, w: f64, z: f64) -> [Point3; 8] {
 }
 
 /// Entities that change rarely: the columns and the guard points (goals).
-fn static_entities(g: &Goals, k: &Pending, model: &Model) -> Vec<SceneEntity> {
+pub(crate) fn static_entities(g: &Goals, k: &Pending, model: &Model) -> Vec<SceneEntity> {
     let mut cols = entity("columns", k.frame.t);
     let mut pts = Vec::new();
     for (j, c) in model.partition.columns.iter().enumerate() {
@@ -157,7 +157,7 @@ fn static_entities(g: &Goals, k: &Pending, model: &Model) -> Vec<SceneEntity> {
 }
 
 /// The entities of one tick: vehicles, rays, footprints, the target.
-fn tick_entities(k: &Pending, model: &Model) -> Vec<SceneEntity> {
+pub(crate) fn tick_entities(k: &Pending, model: &Model) -> Vec<SceneEntity> {
     let s = &model.scenario;
     let mut ugvs = entity("ugvs", k.frame.t);
     let mut ray_pts = Vec::new();
@@ -211,7 +211,7 @@ fn finite(x: f64) -> serde_json::Value {
     }
 }
 
-fn mission_json(k: &Pending) -> Vec<u8> {
+pub(crate) fn mission_json(k: &Pending) -> Vec<u8> {
     let (code, column) = k.globals.phase.code();
     let v = serde_json::json!({
         "tick": k.frame.tick,
@@ -231,7 +231,7 @@ fn mission_json(k: &Pending) -> Vec<u8> {
     v.to_string().into_bytes()
 }
 
-fn phase_message(p: Phase) -> String {
+pub(crate) fn phase_message(p: Phase) -> String {
     match p {
         Phase::Assign => "assign: UGV goals assigned".into(),
         Phase::Converge => "converge: UGVs drive to their guard points".into(),
@@ -241,14 +241,75 @@ fn phase_message(p: Phase) -> String {
     }
 }
 
-/// A tick held until the next one comes.
-struct Pending {
-    frame: Frame,
-    globals: Globals,
-    min_sep_m: f64,
-    target: V2,
+/// A tick held until the next one comes (the MCAP file), or the one sent now (live).
+pub(crate) struct Pending {
+    pub(crate) frame: Frame,
+    pub(crate) globals: Globals,
+    pub(crate) min_sep_m: f64,
+    pub(crate) target: V2,
     /// Goal sets seen up to this tick.
-    goals: usize,
+    pub(crate) goals: usize,
+}
+
+/// The run's three channels (`/scene`, `/events`, `/mission`) on a private foxglove
+/// context, whatever the sink: the MCAP file ([`McapRecorder`]) or the live WebSocket
+/// server (`crate::live`).
+pub(crate) struct Channels {
+    /// The private context the channels log into (must live as long as they do).
+    _ctx: Arc<Context>,
+    scene: Channel<SceneUpdate>,
+    events: Channel<Log>,
+    mission: Arc<RawChannel>,
+}
+
+impl Channels {
+    /// The channels on `ctx`.
+    pub(crate) fn new(ctx: Arc<Context>) -> Result<Self, foxglove::FoxgloveError> {
+        let scene = ChannelBuilder::new("/scene").context(&ctx).build::<SceneUpdate>();
+        let events = ChannelBuilder::new("/events").context(&ctx).build::<Log>();
+        let mission = ChannelBuilder::new("/mission")
+            .message_encoding("json")
+            .schema(Schema::new("cordon.Mission", "jsonschema", MISSION_SCHEMA.as_bytes().to_vec()))
+            .context(&ctx)
+            .build_raw()?;
+        Ok(Channels { _ctx: ctx, scene, events, mission })
+    }
+
+    /// A line on `/events` at simulated time `t`.
+    pub(crate) fn event(&self, t: f64, message: String) {
+        let msg = Log {
+            timestamp: Some(ts(t)),
+            level: log::Level::Info as i32,
+            message,
+            name: "cordon".into(),
+            ..Default::default()
+        };
+        self.events.log_with_meta(&msg, PartialMetadata::with_log_time(ns(t)));
+    }
+
+    /// The detection on `/events`.
+    pub(crate) fn detection(&self, d: &Detection) {
+        let by = match d.agent.kind {
+            Kind::Ugv => "UGV",
+            Kind::Uav => "UAV",
+        };
+        let col = d.column.map(|c| format!(", column {}", c + 1)).unwrap_or_default();
+        self.event(
+            d.time_s,
+            format!("target detected by {by} {} at ({:.1}, {:.1}) m{col}", d.agent.index, d.position.x, d.position.y),
+        );
+    }
+
+    /// The tick's `/mission` message.
+    pub(crate) fn mission(&self, k: &Pending) {
+        self.mission.log_with_meta(&mission_json(k), PartialMetadata::with_log_time(ns(k.frame.t)));
+    }
+
+    /// A `/scene` update at simulated time `t`.
+    pub(crate) fn scene(&self, t: f64, entities: Vec<SceneEntity>) {
+        self.scene
+            .log_with_meta(&SceneUpdate { deletions: Vec::new(), entities }, PartialMetadata::with_log_time(ns(t)));
+    }
 }
 
 /// Writes the MCAP file as ticks come (a [`Recorder`]); each tick is written when the
@@ -258,11 +319,7 @@ pub struct McapRecorder {
     path: PathBuf,
     model: Model,
     writer: McapWriterHandle<BufWriter<File>>,
-    /// The private context the channels log into (must live as long as they do).
-    _ctx: Arc<Context>,
-    scene: Channel<SceneUpdate>,
-    events: Channel<Log>,
-    mission: Arc<RawChannel>,
+    ch: Channels,
     every: u64,
     /// The tick not written yet (its buffer is kept when it is written).
     pending: Option<Pending>,
@@ -290,14 +347,7 @@ impl McapRecorder {
         let ctx = Context::new();
         let options = McapWriteOptions::new().compression(Some(McapCompression::Lz4));
         let writer = McapWriter::with_options(options).context(&ctx).create(file).map_err(fox)?;
-        let scene = ChannelBuilder::new("/scene").context(&ctx).build::<SceneUpdate>();
-        let events = ChannelBuilder::new("/events").context(&ctx).build::<Log>();
-        let mission = ChannelBuilder::new("/mission")
-            .message_encoding("json")
-            .schema(Schema::new("cordon.Mission", "jsonschema", MISSION_SCHEMA.as_bytes().to_vec()))
-            .context(&ctx)
-            .build_raw()
-            .map_err(fox)?;
+        let ch = Channels::new(ctx).map_err(fox)?;
         let mut meta = BTreeMap::new();
         meta.insert("scenario_toml".to_string(), header.scenario_toml.clone());
         meta.insert("name".to_string(), header.name.clone());
@@ -308,10 +358,7 @@ impl McapRecorder {
             path: out_file.to_path_buf(),
             model: model.clone(),
             writer,
-            _ctx: ctx,
-            scene,
-            events,
-            mission,
+            ch,
             every: header.log_every.max(1),
             pending: None,
             has_pending: false,
@@ -324,31 +371,12 @@ impl McapRecorder {
         })
     }
 
-    fn log_event(&self, t: f64, message: String) {
-        let msg = Log {
-            timestamp: Some(ts(t)),
-            level: log::Level::Info as i32,
-            message,
-            name: "cordon".into(),
-            ..Default::default()
-        };
-        self.events.log_with_meta(&msg, PartialMetadata::with_log_time(ns(t)));
-    }
-
     fn log_detection(&mut self, d: &Detection) {
         if self.logged {
             return;
         }
         self.logged = true;
-        let by = match d.agent.kind {
-            Kind::Ugv => "UGV",
-            Kind::Uav => "UAV",
-        };
-        let col = d.column.map(|c| format!(", column {}", c + 1)).unwrap_or_default();
-        self.log_event(
-            d.time_s,
-            format!("target detected by {by} {} at ({:.1}, {:.1}) m{col}", d.agent.index, d.position.x, d.position.y),
-        );
+        self.ch.detection(d);
     }
 
     /// Write the pending tick; `last`: it is the run's last.
@@ -358,11 +386,10 @@ impl McapRecorder {
         }
         self.has_pending = false;
         let Some(k) = self.pending.take() else { return };
-        let meta = PartialMetadata::with_log_time(ns(k.frame.t));
-        self.mission.log_with_meta(&mission_json(&k), meta);
+        self.ch.mission(&k);
         let changed = self.last_phase != Some(k.globals.phase);
         if changed {
-            self.log_event(k.frame.t, phase_message(k.globals.phase));
+            self.ch.event(k.frame.t, phase_message(k.globals.phase));
             self.last_phase = Some(k.globals.phase);
         }
         if k.frame.tick.is_multiple_of(self.every) || changed || k.goals != self.last_goals || last {
@@ -371,7 +398,7 @@ impl McapRecorder {
                 entities.extend(static_entities(&self.goals, &k, &self.model));
                 self.last_goals = k.goals;
             }
-            self.scene.log_with_meta(&SceneUpdate { deletions: Vec::new(), entities }, meta);
+            self.ch.scene(k.frame.t, entities);
         }
         self.pending = Some(k);
     }

@@ -24,6 +24,9 @@ struct Args {
     deadlines: DeadlineArgs,
     #[command(flatten)]
     clock: ClockArgs,
+    /// Serve the run live to Foxglove (WebSocket) on this address only.
+    #[arg(long, value_name = "HOST:PORT", num_args = 0..=1, default_missing_value = cordon_record::live::DEFAULT_ADDR)]
+    live: Option<String>,
 }
 
 fn main() -> ExitCode {
@@ -34,7 +37,10 @@ fn main() -> ExitCode {
         let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-s{}", s.name, s.seed)));
         cordon_record::run_dir::check(&out, a.force).map_err(|e| Exit::Input(e.to_string()))?;
         let clock = a.clock.clock().map_err(Exit::Input)?;
-        let opts = Options { out, force: a.force, deadlines: a.deadlines.deadlines(), clock };
+        if let Some(addr) = &a.live {
+            cordon_record::live::parse_addr(addr).map_err(Exit::Input)?;
+        }
+        let opts = Options { out, force: a.force, deadlines: a.deadlines.deadlines(), clock, live: a.live.clone() };
         run(&model, &spec, &opts).map(|_| ()).map_err(|e| Exit::Run(e.to_string()))
     });
     match r {

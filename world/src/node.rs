@@ -29,6 +29,7 @@ use cordon_core::init::{initial_state, InitError};
 use cordon_core::model::Model;
 use cordon_core::V2;
 use cordon_record::latency::Histogram;
+use cordon_record::live::LiveRecorder;
 use cordon_record::output::{write_resolved, CsvLog, Recorder, Summary, TickView};
 use cordon_record::{Event, FigureRecorder, Progress, RecordError, RunBinWriter, RunDir};
 
@@ -63,6 +64,9 @@ pub struct Options {
     pub deadlines: Deadlines,
     /// Lockstep (the default) or the wall clock (docs/realtime.md).
     pub clock: Clock,
+    /// Serve the run live to Foxglove on this address (`HOST:PORT`, README "Watching a
+    /// run live").
+    pub live: Option<String>,
 }
 
 /// One tick's answers, gathered over as many `collect` calls as the faults need.
@@ -148,6 +152,8 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
     let d = opts.deadlines;
     let fleet = model.fleet();
     install_signal_handlers();
+    // the viewer's server first: a client may connect while the processes come up
+    let mut live = opts.live.as_deref().map(|addr| LiveRecorder::start(addr, model)).transpose()?;
     let mut port = WorldPort::new(spec)?;
     port.announce_ready()?;
     let report = port.wait_ready(true, Instant::now() + d.ready)?;
@@ -193,6 +199,7 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
         csv: &mut csv,
         bin: &mut bin,
         fig: &mut fig,
+        live: live.as_mut(),
     };
     let mut real = match opts.clock {
         Clock::Real { speed, stale_ticks } => {
@@ -294,6 +301,7 @@ pub(crate) struct Ticking<'a> {
     csv: &'a mut CsvLog,
     bin: &'a mut RunBinWriter,
     fig: &'a mut FigureRecorder,
+    live: Option<&'a mut LiveRecorder>,
 }
 
 impl Ticking<'_> {
@@ -373,6 +381,9 @@ impl Ticking<'_> {
         self.csv.record(&view)?;
         self.bin.record(&view)?;
         self.fig.record(&view)?;
+        if let Some(l) = self.live.as_deref_mut() {
+            l.record(&view)?;
+        }
         Ok(done)
     }
 }

@@ -44,6 +44,10 @@ pub struct RunArgs {
     pub deadlines: cordon_bus::deadlines::DeadlineArgs,
     #[command(flatten)]
     pub clock: cordon_bus::clock::ClockArgs,
+    /// Stream the run live to Foxglove: a WebSocket server on this address only
+    /// [default 127.0.0.1:8765] (README "Watching a run live").
+    #[arg(long, value_name = "HOST:PORT", num_args = 0..=1, default_missing_value = cordon_record::live::DEFAULT_ADDR)]
+    pub live: Option<String>,
     /// Fault tests: start one agent with an injected fault (KIND:ID:MODE[:ARG],
     /// see agent/src/faults.rs). Repeatable.
     #[arg(long, hide = true)]
@@ -84,6 +88,9 @@ pub fn run(a: &RunArgs) -> Result<(), Exit> {
             "--clock real: not with --inproc (on the wall clock every vehicle is a process with its own loop)".into(),
         ));
     }
+    if let Some(addr) = &a.live {
+        cordon_record::live::parse_addr(addr).map_err(Exit::Input)?;
+    }
     // the flags first: a wrong flag is named even where an earlier run is in the way
     run_dir::check(&dir, a.force).map_err(|e| Exit::Input(e.to_string()))?;
     if !a.inproc {
@@ -106,7 +113,17 @@ pub fn run(a: &RunArgs) -> Result<(), Exit> {
     let mut progress = Progress::new(&format!("{}-s{}", s.run.name, s.run.seed), max_ticks, s.run.dt);
     cordon_bus::process::install_signal_handlers();
     let opts = inproc::Options { threads };
-    let world = inproc::run_with(&model, &opts, &mut [&mut log, &mut bin, &mut fig], |w| {
+    let mut live = match &a.live {
+        Some(addr) => {
+            Some(cordon_record::live::LiveRecorder::start(addr, &model).map_err(|e| Exit::Run(e.to_string()))?)
+        }
+        None => None,
+    };
+    let mut recorders: Vec<&mut dyn cordon_record::output::Recorder> = vec![&mut log, &mut bin, &mut fig];
+    if let Some(l) = live.as_mut() {
+        recorders.push(l);
+    }
+    let world = inproc::run_with(&model, &opts, &mut recorders, |w| {
         progress.tick(w.tick());
         !cordon_bus::process::stop_requested()
     })
@@ -165,6 +182,9 @@ pub fn run_multiprocess(model: &Model, dir: &Path, a: &RunArgs) -> Result<(), Ex
     let (strategy, faults) = (&a.strategy, &a.fault);
     let mut world_args = a.deadlines.to_args();
     world_args.extend(a.clock.to_args());
+    if let Some(addr) = &a.live {
+        world_args.extend(["--live".into(), addr.clone()]);
+    }
     if a.force {
         world_args.push("--force".into());
     }
