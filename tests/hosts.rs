@@ -2,10 +2,14 @@
 //! this machine that share nothing but a Zenoh TCP session on 127.0.0.1 (the second
 //! in its own mount namespace with private /dev/shm and /tmp). The run must equal the
 //! single-host run byte for byte and leave no process and no file on either host; a
-//! gateway that cannot reach its peer must stop within 5 s naming the endpoint.
+//! gateway that cannot reach its peer must stop within 5 s naming the endpoint. With
+//! TLS and user/password authentication the run is the same bytes; a wrong password is
+//! refused within 5 s; a foreign Zenoh peer's samples are dropped and counted.
 
 use cordon_testkit::{bin, gone, leftovers, paper, processes, root, same_bytes, serial, tmpdir};
-use std::process::{Command, Stdio};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 const SEED: &str = "3";
@@ -35,41 +39,47 @@ fn free_port() -> u16 {
     std::net::TcpListener::bind("127.0.0.1:0").and_then(|l| l.local_addr()).map(|a| a.port()).expect("a free port")
 }
 
-#[test]
-fn two_hosts_equal_one_host_and_leave_nothing() {
-    if !is_root() {
-        eprintln!("skipped: unshare --mount needs root");
-        return;
-    }
-    let _g = serial();
-    let one = tmpdir("hosts-one");
-    let two = tmpdir("hosts-two").join("run");
-    let out = Command::new(bin("cordon"))
-        .args(["run", &paper().to_string_lossy(), "--inproc", "--seed", SEED, "--force", "--set", MAX_TIME])
-        .arg("--out")
-        .arg(&one)
-        .current_dir(root())
-        .output()
-        .expect("cordon run --inproc");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let run_id = format!("hosts-{}", std::process::id());
+/// The single-host run of the paper at [`SEED`] and [`MAX_TIME`], made once per test
+/// binary (every two-host test compares with it).
+fn one_host() -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let one = tmpdir("hosts-one");
+        let out = Command::new(bin("cordon"))
+            .args(["run", &paper().to_string_lossy(), "--inproc", "--seed", SEED, "--force", "--set", MAX_TIME])
+            .arg("--out")
+            .arg(&one)
+            .current_dir(root())
+            .output()
+            .expect("cordon run --inproc");
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        one
+    })
+}
+
+/// `scripts/two-hosts.sh` on the paper at [`SEED`] and [`MAX_TIME`] into `dir`, run id
+/// `run_id`, on `port`, with `env` (CORDON_TLS, CORDON_AUTH, ...).
+fn two_hosts(dir: &Path, run_id: &str, port: u16, env: &[(&str, &str)]) -> Child {
     let bin_dir = bin("cordon").parent().expect("bin dir").to_path_buf();
-    let child = Command::new("bash")
+    Command::new("bash")
         .arg(root().join("scripts/two-hosts.sh"))
         .arg(paper())
-        .arg(&two)
+        .arg(dir)
         .arg(SEED)
-        .args(["--", "--set", MAX_TIME, "--run-id", &run_id])
+        .args(["--", "--set", MAX_TIME, "--run-id", run_id])
         .env("CORDON_BIN", &bin_dir)
-        .env("CORDON_PORT", free_port().to_string())
+        .env("CORDON_PORT", port.to_string())
+        .envs(env.iter().copied())
         .current_dir(root())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
-        .expect("two-hosts.sh");
-    let script = child.id();
-    // every process of both hosts, seen while the run goes
-    let mut seen: Vec<u32> = Vec::new();
+        .expect("two-hosts.sh")
+}
+
+/// Watches the processes under `script` until 41 agents and 2 gateways run (or 20 s);
+/// returns every process seen and the most gateways seen at once.
+fn watch_until_up(script: u32, seen: &mut Vec<u32>) -> usize {
     let mut gateways = 0;
     let start = Instant::now();
     while start.elapsed() < Duration::from_secs(20) {
@@ -86,16 +96,102 @@ fn two_hosts_equal_one_host_and_leave_nothing() {
         }
         std::thread::sleep(Duration::from_millis(20));
     }
+    gateways
+}
+
+/// A two-host run: equal to one host byte for byte, nothing left on either host.
+fn assert_equal_and_clean(child: Child, dir: &Path, run_id: &str, seen: &mut Vec<u32>, gateways: usize) -> String {
     let out = child.wait_with_output().expect("wait");
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(out.status.success(), "two-hosts.sh failed: {err}");
     assert_eq!(gateways, 2, "a gateway on each host: {err}");
     assert!(err.contains("host 2: nothing left"), "host 2 left files: {err}");
-    same_bytes(&one, &two, &["agents.csv", "mission.csv"]);
+    same_bytes(one_host(), dir, &["agents.csv", "mission.csv"]);
     let alive: Vec<u32> = seen.iter().copied().filter(|&p| !gone(p)).collect();
     assert!(alive.is_empty(), "processes of the run survived it: {alive:?}");
-    let left = leftovers(&run_id);
+    let left = leftovers(run_id);
     assert!(left.is_empty(), "host 1 left behind: {left:?}");
+    err
+}
+
+#[test]
+fn two_hosts_equal_one_host_and_leave_nothing() {
+    if !is_root() {
+        eprintln!("skipped: unshare --mount needs root");
+        return;
+    }
+    let _g = serial();
+    one_host();
+    let two = tmpdir("hosts-two").join("run");
+    let run_id = format!("hosts-{}", std::process::id());
+    let child = two_hosts(&two, &run_id, free_port(), &[]);
+    // every process of both hosts, seen while the run goes
+    let mut seen = Vec::new();
+    let gateways = watch_until_up(child.id(), &mut seen);
+    assert_equal_and_clean(child, &two, &run_id, &mut seen, gateways);
+}
+
+#[test]
+fn over_tls_with_a_password_two_hosts_equal_one_host() {
+    if !is_root() {
+        eprintln!("skipped: unshare --mount needs root");
+        return;
+    }
+    if Command::new("openssl").arg("version").output().is_err() {
+        eprintln!("skipped: no openssl to make the test's certificates");
+        return;
+    }
+    let _g = serial();
+    one_host();
+    let two = tmpdir("hosts-tls").join("run");
+    let run_id = format!("hosts-tls-{}", std::process::id());
+    let child = two_hosts(&two, &run_id, free_port(), &[("CORDON_TLS", "1"), ("CORDON_AUTH", "1")]);
+    let mut seen = Vec::new();
+    let gateways = watch_until_up(child.id(), &mut seen);
+    // both gateways on tls/, the password in no command line
+    let cmdlines: Vec<String> = seen
+        .iter()
+        .filter_map(|p| std::fs::read(format!("/proc/{p}/cmdline")).ok())
+        .map(|c| String::from_utf8_lossy(&c).replace('\0', " "))
+        .filter(|c| c.contains("cordon-gateway"))
+        .collect();
+    assert!(cmdlines.iter().filter(|c| c.contains("tls/127.0.0.1")).count() >= 2, "{cmdlines:?}");
+    assert!(cmdlines.iter().any(|c| c.contains("--password-file")), "{cmdlines:?}");
+    assert_equal_and_clean(child, &two, &run_id, &mut seen, gateways);
+}
+
+#[test]
+fn a_foreign_zenoh_peer_is_dropped_counted_and_changes_nothing() {
+    if !is_root() {
+        eprintln!("skipped: unshare --mount needs root");
+        return;
+    }
+    let _g = serial();
+    one_host();
+    let two = tmpdir("hosts-rogue").join("run");
+    let run_id = format!("hosts-rogue-{}", std::process::id());
+    let port = free_port();
+    let child = two_hosts(&two, &run_id, port, &[]);
+    let mut seen = Vec::new();
+    let gateways = watch_until_up(child.id(), &mut seen);
+    // garbage, forged controls and `exiting` announcements on the run's keys, and a hello
+    let rogue = Command::new(bin("cordon-gateway"))
+        .args(["rogue", "--connect", &format!("tcp/127.0.0.1:{port}"), "--run-id", &run_id, "--for-s", "2"])
+        .output()
+        .expect("cordon-gateway rogue");
+    let said = String::from_utf8_lossy(&rogue.stdout);
+    assert!(rogue.status.success(), "{said} {}", String::from_utf8_lossy(&rogue.stderr));
+    assert!(String::from_utf8_lossy(&rogue.stderr).contains("already joined"), "a second hello is refused");
+    let err = assert_equal_and_clean(child, &two, &run_id, &mut seen, gateways);
+    let s = cordon_testkit::summary(&two);
+    let faults = s["faults"].as_array().cloned().unwrap_or_default();
+    let counted: Vec<u64> = faults
+        .iter()
+        .filter(|f| f["who"] == "gateway")
+        .filter_map(|f| f["what"].as_str()?.strip_prefix("dropped ")?.split(' ').next()?.parse().ok())
+        .collect();
+    assert!(counted.len() == 1 && counted[0] > 0, "the foreign samples in summary.json: {faults:?}; {err}");
+    assert!(err.contains("from Zenoh peers other than the joined gateway"), "{err}");
 }
 
 #[test]
@@ -200,4 +296,101 @@ fn a_killed_gateway_makes_its_agents_lost_and_spares_take_their_points() {
     let alive: Vec<u32> = seen.iter().copied().filter(|&p| !gone(p)).collect();
     assert!(alive.is_empty(), "processes of the run survived it: {alive:?}");
     assert!(leftovers(&run_id).is_empty(), "host 1 left files");
+}
+
+/// `cordon ARGS` in the workspace root: (exit code, stderr).
+fn cordon_err(args: &[&str]) -> (Option<i32>, String) {
+    let out = Command::new(bin("cordon")).args(args).current_dir(root()).output().expect("cordon");
+    (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+#[test]
+fn bad_security_flags_are_refused_with_exit_2_naming_the_flag_and_the_file() {
+    let paper = paper().to_string_lossy().into_owned();
+    let run = |extra: &[&str]| {
+        let mut a = vec!["run", &paper, "--listen", "tls/127.0.0.1:1", "--remote", "ugv:30..37"];
+        a.extend_from_slice(extra);
+        cordon_err(&a)
+    };
+    let (code, err) = run(&[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("--tls-cert FILE and --tls-key FILE"), "{err}");
+    let (code, err) = run(&["--tls-cert", "/nonexistent/host.pem", "--tls-key", "/nonexistent/host.key"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("--tls-cert /nonexistent/host.pem: cannot read"), "{err}");
+    let dir = tmpdir("hosts-flags");
+    let empty = dir.join("users.txt");
+    std::fs::write(&empty, "\n").expect("write");
+    let (code, err) = cordon_err(&[
+        "run",
+        &paper,
+        "--listen",
+        "tcp/127.0.0.1:1",
+        "--remote",
+        "ugv:30..37",
+        "--auth-file",
+        &empty.to_string_lossy(),
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("--auth-file") && err.contains("users.txt"), "{err}");
+    let (code, err) = cordon_err(&["join", "tls/127.0.0.1:1", "--agents", "ugv:0"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("--tls-ca FILE"), "{err}");
+    let (code, err) = cordon_err(&[
+        "join",
+        "tcp/127.0.0.1:1",
+        "--agents",
+        "ugv:0",
+        "--user",
+        "u",
+        "--password-file",
+        "/nonexistent/pw",
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("--password-file /nonexistent/pw: cannot read"), "{err}");
+}
+
+#[test]
+fn a_wrong_password_is_refused_within_5_s_naming_the_endpoint() {
+    let _g = serial();
+    let dir = tmpdir("hosts-password");
+    let (users, wrong) = (dir.join("users.txt"), dir.join("wrong.txt"));
+    std::fs::write(&users, "host2:the-right-one\n").expect("write");
+    std::fs::write(&wrong, "not-the-right-one\n").expect("write");
+    let port = free_port();
+    let ep = format!("tcp/127.0.0.1:{port}");
+    let mut home = Command::new(bin("cordon"))
+        .args(["run", &paper().to_string_lossy(), "--listen", &ep, "--remote", "ugv:19..37,uav:2", "--force"])
+        .arg("--auth-file")
+        .arg(&users)
+        .arg("--out")
+        .arg(dir.join("run"))
+        .args(["--run-id", &format!("hosts-pw-{}", std::process::id())])
+        // the run ends by itself soon after (its remote agents never come)
+        .args(["--ready-timeout-s", "8"])
+        .current_dir(root())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("cordon run --listen");
+    // the first host's gateway listens
+    let start = Instant::now();
+    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(start.elapsed() < Duration::from_secs(20), "the first host never listened");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let start = Instant::now();
+    let out = Command::new(bin("cordon"))
+        .args(["join", &ep, "--agents", "ugv:19..37,uav:2", "--user", "host2", "--password-file"])
+        .arg(&wrong)
+        .current_dir(root())
+        .output()
+        .expect("cordon join");
+    let took = start.elapsed();
+    let _ = home.wait();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(took < Duration::from_secs(5), "took {took:?}: {err}");
+    assert!(err.contains(&ep), "the message names the endpoint: {err}");
+    assert!(err.contains("authentication failed"), "{err}");
 }

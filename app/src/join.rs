@@ -28,6 +28,8 @@ pub struct JoinOpts {
     pub agents: String,
     /// How long the gateway tries to reach the first host (s).
     pub timeout_s: f64,
+    /// TLS and user/password flags, passed to the gateway (checked before).
+    pub security: cordon_bus::relay::JoinSecurity,
 }
 
 /// Why joining failed.
@@ -61,6 +63,7 @@ pub fn join(opts: &JoinOpts) -> Result<usize, JoinError> {
         .arg(&opts.agents)
         .arg("--timeout-s")
         .arg(opts.timeout_s.to_string())
+        .args(opts.security.args())
         .stdout(Stdio::piped());
     let exe = opts.bin_dir.join("cordon-gateway");
     let mut gateway = g.spawn().map_err(|e| JoinError::Run(format!("spawning {}: {e}", exe.display())))?;

@@ -48,6 +48,8 @@ pub struct Listen {
     pub endpoint: String,
     /// The agents on the other host.
     pub remote: cordon_bus::relay::AgentSet,
+    /// TLS files and the user dictionary of the gateway (checked before).
+    pub security: cordon_bus::relay::ListenSecurity,
 }
 
 /// A spawned child and what it is.
@@ -106,6 +108,9 @@ pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, LaunchError> {
     let scenario = std::env::temp_dir().join(format!("cordon-{}.toml", opts.run_id));
     cordon_record::output::write_atomic(&scenario, model.scenario.to_toml().as_bytes())?;
     let _remove = RemoveOnDrop(scenario.clone());
+    // the home gateway's count of foreign samples, added to summary.json at the end
+    let gateway_report = std::env::temp_dir().join(format!("cordon-{}-gateway.txt", opts.run_id));
+    let _remove_report = RemoveOnDrop(gateway_report.clone());
     let run = RunId::new(&opts.run_id)?;
     let common = |c: &mut Command| {
         c.arg("--run-id")
@@ -136,6 +141,7 @@ pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, LaunchError> {
             g.arg("home");
             common(&mut g);
             g.arg("--listen").arg(&l.endpoint).arg("--remote").arg(l.remote.to_string());
+            g.args(l.security.args()).arg("--report").arg(&gateway_report);
             g.arg("--world-pid").arg(pgid.to_string());
             procs.push(Proc {
                 name: "gateway".into(),
@@ -179,6 +185,9 @@ pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, LaunchError> {
     stop_all(&mut procs, pgid, cordon_bus::deadlines::grace_for(opts.grace, n));
     let _ = remove_run(&run);
     let (status, deaths) = result?;
+    if opts.listen.is_some() && status.success() {
+        crate::foreign::add_to_summary(&gateway_report, &opts.out, model.scenario.run.dt)?;
+    }
     if stop_requested() {
         return Err(LaunchError::Interrupted);
     }

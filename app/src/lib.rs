@@ -8,6 +8,7 @@
 //! The `cordon` binary (`main.rs`) is the command line over these.
 
 pub mod error;
+mod foreign;
 pub mod inproc;
 pub mod join;
 pub mod launch;

@@ -22,6 +22,10 @@ pub struct HostsConfig {
     pub remote: Option<String>,
     /// `--set` overrides.
     pub set: Vec<String>,
+    /// The two-host runs over TLS (`CORDON_TLS=1` of the script).
+    pub tls: bool,
+    /// The two-host runs with user/password authentication (`CORDON_AUTH=1`).
+    pub auth: bool,
 }
 
 /// One run's tick latency (us).
@@ -40,6 +44,8 @@ pub struct HostsReport {
     pub rounds: Vec<(Tick, Tick)>,
     /// The agents on the second host.
     pub remote: String,
+    /// The session's security: `tcp`, `tls`, `tcp+auth` or `tls+auth`.
+    pub security: String,
 }
 
 fn tick_of(dir: &Path) -> Result<Tick, BenchError> {
@@ -102,6 +108,7 @@ pub fn run(c: &HostsConfig) -> Result<HostsReport, BenchError> {
                 if let Some(remote) = &c.remote {
                     cmd.env("CORDON_REMOTE", remote);
                 }
+                cmd.env("CORDON_TLS", if c.tls { "1" } else { "0" }).env("CORDON_AUTH", if c.auth { "1" } else { "0" });
                 status("two-hosts", &mut cmd)?;
                 pair[1] = Some(tick_of(&two_dir)?);
             }
@@ -110,7 +117,8 @@ pub fn run(c: &HostsConfig) -> Result<HostsReport, BenchError> {
             rounds.push((a, b));
         }
     }
-    Ok(HostsReport { rounds, remote: c.remote.clone().unwrap_or_else(|| "the script's default".into()) })
+    let security = format!("{}{}", if c.tls { "tls" } else { "tcp" }, if c.auth { "+auth" } else { "" });
+    Ok(HostsReport { rounds, remote: c.remote.clone().unwrap_or_else(|| "the script's default".into()), security })
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -126,8 +134,8 @@ impl HostsReport {
     /// The markdown table: each round, then the medians and their ratio.
     pub fn markdown(&self) -> String {
         let mut s = format!(
-            "agents on the second host: {}\n\n| round | all local p50 us | p99 us | two hosts p50 us | p99 us | p50 ratio |\n| --- | --- | --- | --- | --- | --- |\n",
-            self.remote
+            "agents on the second host: {}; session: {}\n\n| round | all local p50 us | p99 us | two hosts p50 us | p99 us | p50 ratio |\n| --- | --- | --- | --- | --- | --- |\n",
+            self.remote, self.security
         );
         for (i, (a, b)) in self.rounds.iter().enumerate() {
             s.push_str(&format!(

@@ -10,7 +10,7 @@
 //! | `cordon-bench paper [SCENARIO] [--seed N] [--set k=v]...` | [`paper`]: the mission as real processes (`cordon::launch`), futex vs events, beside the in-process cost and the ping-pong floor |
 //! | `cordon-bench latency [--agents 8,41,128,512] [--ticks N] [--out FILE]` | [`latency`]: the synthetic lockstep, broken into hops (markdown + CSV) |
 //! | `cordon-bench scale [--sizes 250,1000,4000,10000] [--procs 226,1016] [--ticks 200] [--threads 1] [--json]` | [`scale`]: the tick cost against the fleet size, in process (a child process per size) and as real processes |
-//! | `cordon-bench hosts [SCENARIO] [--seed N] [--rounds 3] [--remote SET] [--set k=v]...` | [`hosts`]: the mission with part of the agents on a second host behind the gateway against all local, alternating |
+//! | `cordon-bench hosts [SCENARIO] [--seed N] [--rounds 3] [--remote SET] [--tls] [--auth] [--set k=v]...` | [`hosts`]: the mission with part of the agents on a second host behind the gateway against all local, alternating |
 //! | `cordon-bench scale-child ...` (hidden) | [`scale::child`]: one in-process size of `scale` |
 //! | `cordon-bench child ROLE ...` (hidden) | [`latency::child`]: the synthetic lockstep's processes and the ping-pong sides |
 //!

@@ -59,6 +59,12 @@ enum Cmd {
         /// Override a scenario key: section.key=value (TOML value syntax). Repeatable.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// The two-host runs over TLS (a throwaway certificate, CORDON_TLS=1 of the script).
+        #[arg(long)]
+        tls: bool,
+        /// The two-host runs with user/password authentication (CORDON_AUTH=1).
+        #[arg(long)]
+        auth: bool,
     },
     /// Synthetic multi-process lockstep of N agent processes (dummy math), both wake-up
     /// strategies, broken into hops, beside the ping-pong floor: markdown + CSV.
@@ -245,8 +251,8 @@ fn main() -> ExitCode {
         Cmd::Paper { scenario, seed, set } => {
             paper::run(&scenario, seed, &set).map(|r| print!("{}", r.markdown())).map_err(exit)
         }
-        Cmd::Hosts { scenario, seed, rounds, remote, set } => {
-            hosts::run(&hosts::HostsConfig { scenario, seed, rounds, remote, set })
+        Cmd::Hosts { scenario, seed, rounds, remote, set, tls, auth } => {
+            hosts::run(&hosts::HostsConfig { scenario, seed, rounds, remote, set, tls, auth })
                 .map(|r| print!("{}", r.markdown()))
                 .map_err(exit)
         }

@@ -3,7 +3,7 @@
 //! iceoryx2 domain and relays the local agents' controls and lifecycle back
 //! (`cordon_bus::relay::away`).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Arc};
 use std::time::{Duration, Instant};
@@ -12,11 +12,13 @@ use cordon_bus::process::stop_requested;
 use cordon_bus::relay::{fingerprint, AgentSet, AwayReader, AwayWriter, Relayed};
 use cordon_bus::wire::STATE_EXITING;
 use cordon_bus::BusSpec;
+use zenoh::bytes::ZBytes;
 use zenoh::qos::{CongestionControl, Priority};
 use zenoh::{Session, Wait};
 
-use crate::hello::{request, Hello};
-use crate::session::{key, Endpoint, PeerWatch};
+use crate::hello::{Hello, Request};
+use crate::session::{key, Endpoint, PeerWatch, Security};
+use crate::token::{Foreign, Token};
 
 const SLICE: Duration = Duration::from_millis(20);
 /// After the stop frame: how long the local agents may take to leave.
@@ -34,22 +36,22 @@ pub enum JoinError {
 /// What `join` was given.
 pub struct Join {
     pub endpoint: Endpoint,
+    pub security: Security,
     pub agents: String,
     pub timeout: Duration,
 }
 
 /// Asks for the run until `timeout`; the error names the endpoint.
 fn handshake(session: &Session, j: &Join) -> Result<Hello, JoinError> {
-    let deadline = Instant::now() + j.timeout;
-    let req = request(&fingerprint(), &j.agents);
+    // the diagnosis of a failure comes out of the timeout too
+    let deadline = Instant::now() + j.timeout - diagnosis_budget(j.timeout);
+    let (fp, zid) = (fingerprint(), session.zid().to_string());
+    let req = Request { fingerprint: &fp, agents: &j.agents, zid: &zid }.encode();
     let ep = j.endpoint.as_str();
     loop {
         let left = deadline.saturating_duration_since(Instant::now());
         if left.is_zero() {
-            return Err(JoinError::Run(format!(
-                "gateway: cannot reach the first host at {ep} within {} s (nothing answers there)",
-                j.timeout.as_secs_f32()
-            )));
+            return Err(JoinError::Run(unreachable(session, j)));
         }
         let replies = session
             .get("cordon/*/hello")
@@ -73,11 +75,37 @@ fn handshake(session: &Session, j: &Join) -> Result<Hello, JoinError> {
     }
 }
 
+/// How long the diagnosis of an unreachable first host may take: a quarter of the
+/// timeout, at most 0.5 s.
+fn diagnosis_budget(timeout: Duration) -> Duration {
+    (timeout / 4).min(Duration::from_millis(500))
+}
+
+/// Why the first host did not answer within the timeout, as far as one more attempt
+/// tells (Zenoh's background retries only log theirs).
+fn unreachable(session: &Session, j: &Join) -> String {
+    let ep = j.endpoint.as_str();
+    let secs = j.timeout.as_secs_f32();
+    let peer = session.info().peers_zid().wait().next().is_some();
+    let why = crate::session::diagnose(&j.endpoint, &j.security, diagnosis_budget(j.timeout));
+    let told = if why.contains("close message") {
+        "the first host refused the session: authentication failed (check --user and --password-file against \
+         its --auth-file)"
+    } else if why.contains("certificate") || why.contains("TLS") || why.contains("tls") {
+        "the TLS handshake failed (check --tls-ca and the name in the first host's certificate)"
+    } else if peer {
+        "a Zenoh session opened but nobody answered the handshake"
+    } else {
+        "nothing answers there"
+    };
+    format!("gateway: cannot reach the first host at {ep} within {secs} s: {told} (zenoh: {why})")
+}
+
 /// Joins the run at `j.endpoint`; prints `joined RUN STRATEGY SCENARIO_FILE` on stdout
 /// once this host's side is up (the launcher starts the agents then), and runs until
 /// the stop frame and the agents' exit.
 pub fn run(j: Join) -> Result<(), JoinError> {
-    let session = crate::session::open(&j.endpoint).map_err(JoinError::Run)?;
+    let session = crate::session::open(&j.endpoint, &j.security).map_err(JoinError::Run)?;
     let hello = handshake(&session, &j)?;
     let file = std::env::temp_dir().join(format!("cordon-join-{}.toml", hello.run_id));
     let r = serve(&session, &j, &hello, &file);
@@ -93,11 +121,31 @@ fn serve(session: &Session, j: &Join, hello: &Hello, file: &PathBuf) -> Result<(
     let strategy = hello.strategy.parse().map_err(|e| JoinError::Run(format!("gateway: strategy: {e}")))?;
     let spec = BusSpec::for_model(&hello.run_id, &model, strategy).map_err(|e| JoinError::Run(format!("{e}")))?;
     let local = AgentSet::parse(&hello.agents, &spec.shape.fleet).map_err(JoinError::Run)?;
+    let token = Arc::new(Token::parse(&hello.token).map_err(|e| JoinError::Run(format!("gateway: hello: {e}")))?);
+    let foreign = Arc::new(Foreign::default());
+    let r = relay(session, j.endpoint.as_str(), hello, file, (&spec, &local), (&token, &foreign));
+    let n = foreign.count();
+    if n > 0 {
+        eprintln!("gateway: dropped {n} samples from Zenoh peers other than the first host's gateway");
+    }
+    r
+}
+
+/// The two relay threads, until the stop frame and the agents' exit.
+fn relay(
+    session: &Session,
+    ep: &str,
+    hello: &Hello,
+    file: &Path,
+    (spec, local): (&BusSpec, &AgentSet),
+    (token, foreign): (&Arc<Token>, &Arc<Foreign>),
+) -> Result<(), JoinError> {
     let stop = Arc::new(AtomicBool::new(false));
     let finished = Arc::new(AtomicBool::new(false));
     let (ready_tx, ready_rx) = mpsc::channel::<Result<(), String>>();
-    let ep = j.endpoint.as_str().to_string();
+    let ep = ep.to_string();
     let t_down = {
+        let (token, foreign) = (token.clone(), foreign.clone());
         let (spec, local, session, stop, finished, tx, ep) = (
             spec.clone(),
             local.clone(),
@@ -108,7 +156,7 @@ fn serve(session: &Session, j: &Join, hello: &Hello, file: &PathBuf) -> Result<(
             ep.clone(),
         );
         std::thread::spawn(move || {
-            let r = down(&spec, &local, &session, &stop, &finished, &tx, &ep);
+            let r = down(&spec, &local, &session, &stop, &finished, &tx, &ep, (&token, &foreign));
             stop.store(true, Ordering::Release);
             finished.store(true, Ordering::Release);
             r
@@ -117,8 +165,9 @@ fn serve(session: &Session, j: &Join, hello: &Hello, file: &PathBuf) -> Result<(
     let t_up = {
         let (spec, local, session, stop, finished, tx) =
             (spec.clone(), local.clone(), session.clone(), stop.clone(), finished.clone(), ready_tx);
+        let token = token.clone();
         std::thread::spawn(move || {
-            let r = up(&spec, &local, &session, &stop, &finished, &tx);
+            let r = up(&spec, &local, &session, &stop, &finished, &tx, &token);
             finished.store(true, Ordering::Release);
             r
         })
@@ -163,7 +212,8 @@ fn started<Z, L>(
     both
 }
 
-/// The first host's samples, re-published here.
+/// The first host's samples (only those with the run's token), re-published here.
+#[allow(clippy::too_many_arguments)]
 fn down(
     spec: &BusSpec,
     local: &AgentSet,
@@ -172,8 +222,10 @@ fn down(
     finished: &AtomicBool,
     ready: &mpsc::Sender<Result<(), String>>,
     ep: &str,
+    (token, foreign): (&Token, &Foreign),
 ) -> Result<(), String> {
-    let sub = session.declare_subscriber(key(spec.run.as_str(), "down")).wait();
+    let down_key = key(spec.run.as_str(), "down");
+    let sub = session.declare_subscriber(&down_key).wait();
     let writer = AwayWriter::new(spec, local).map_err(|e| match e.to_string() {
         m if m.contains("roster") => format!(
             "gateway: this host already holds the run's roster ({m}): is the first host's world on this machine? \
@@ -185,6 +237,7 @@ fn down(
     let mut peer = PeerWatch::default();
     loop {
         match sub.recv_timeout(SLICE) {
+            Ok(Some(s)) if !token.admits(&s) => foreign.note(&down_key),
             Ok(Some(s)) => {
                 if let Relayed::Frame { stop: true, .. } =
                     writer.publish(&s.payload().to_bytes()).map_err(|e| format!("gateway: {e}"))?
@@ -204,13 +257,13 @@ fn down(
         if finished.load(Ordering::Acquire) || stop_requested() {
             return Err("gateway: stopped before the run's stop frame".into());
         }
-        if peer.lost(session) {
+        if peer.lost(session, None) {
             return Err(format!("gateway: lost the first host at {ep}"));
         }
     }
 }
 
-/// The local agents' answers, relayed there.
+/// The local agents' answers, relayed there with the run's token attached.
 fn up(
     spec: &BusSpec,
     local: &AgentSet,
@@ -218,7 +271,9 @@ fn up(
     stop: &AtomicBool,
     finished: &AtomicBool,
     ready: &mpsc::Sender<Result<(), String>>,
+    token: &Token,
 ) -> Result<(), String> {
+    let attachment = ZBytes::from(token.bytes().to_vec());
     let publisher = session
         .declare_publisher(key(spec.run.as_str(), "up"))
         .congestion_control(CongestionControl::Block)
@@ -233,7 +288,7 @@ fn up(
         out.clear();
         reader.poll(SLICE, &mut out).map_err(|e| format!("gateway: {e}"))?;
         for b in out.drain(..) {
-            publisher.put(b).wait().map_err(|e| format!("zenoh: put: {e}"))?;
+            publisher.put(b).attachment(attachment.clone()).wait().map_err(|e| format!("zenoh: put: {e}"))?;
         }
         if finished.load(Ordering::Acquire) {
             return Ok(());

@@ -2,18 +2,21 @@
 //! and goals to the joined host and publishes the remote agents' controls and
 //! lifecycle here (`cordon_bus::relay::home`).
 
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 use std::time::Duration;
 
 use cordon_bus::process::{alive, stop_requested};
 use cordon_bus::relay::{fingerprint, AgentSet, HomeReader, HomeWriter, Stream};
 use cordon_bus::BusSpec;
+use zenoh::bytes::ZBytes;
 use zenoh::qos::{CongestionControl, Priority};
 use zenoh::{Session, Wait};
 
-use crate::hello::{parse_request, Hello};
-use crate::session::{key, Endpoint, PeerWatch};
+use crate::hello::{parse_request, Hello, Request};
+use crate::session::{key, Endpoint, PeerWatch, Security};
+use crate::token::{Foreign, Token};
 
 /// One wait of a relay loop (s): how often it looks at the stop flags.
 const SLICE: Duration = Duration::from_millis(20);
@@ -24,17 +27,42 @@ pub struct Home {
     pub remote: AgentSet,
     pub scenario: String,
     pub endpoint: Endpoint,
+    pub security: Security,
     pub world_pid: Option<u32>,
+    /// Where to write the count of foreign samples at exit (`cordon_bus::relay::foreign`).
+    pub report: Option<PathBuf>,
+}
+
+/// What the relay threads share: the token, who joined, what was dropped.
+struct Shared {
+    token: Token,
+    /// The Zenoh id of the joined gateway, once its handshake was accepted.
+    joined: OnceLock<String>,
+    foreign: Foreign,
 }
 
 /// Runs until the world's stop frame went out (Ok) or something failed (the message).
 pub fn run(h: Home) -> Result<(), String> {
-    let session = crate::session::open(&h.endpoint)?;
+    let shared = Arc::new(Shared { token: Token::draw()?, joined: OnceLock::new(), foreign: Foreign::default() });
+    let session = crate::session::open(&h.endpoint, &h.security)?;
+    let r = relay(&h, &session, &shared);
+    let n = shared.foreign.count();
+    if n > 0 {
+        eprintln!("gateway: dropped {n} samples from Zenoh peers other than the joined gateway");
+    }
+    if let Some(p) = &h.report {
+        cordon_bus::relay::foreign::write(p, n).map_err(|e| format!("gateway: {e}"))?;
+    }
+    r
+}
+
+fn relay(h: &Home, session: &Session, shared: &Arc<Shared>) -> Result<(), String> {
     let run = h.spec.run.as_str().to_string();
     let hello = Hello {
         run_id: run.clone(),
         strategy: h.spec.strategy.as_str().into(),
         agents: h.remote.to_string(),
+        token: shared.token.hex(),
         scenario: h.scenario.clone(),
     };
     let (ready_tx, ready_rx) = std::sync::mpsc::channel::<()>();
@@ -44,9 +72,9 @@ pub fn run(h: Home) -> Result<(), String> {
     for stream in [Stream::Frames, Stream::Globals] {
         let (spec, remote, session, stop, failed) =
             (h.spec.clone(), h.remote.clone(), session.clone(), stop.clone(), failed.clone());
-        let (world_pid, ready) = (h.world_pid, ready_tx.clone());
+        let (world_pid, ready, shared) = (h.world_pid, ready_tx.clone(), shared.clone());
         threads.push(std::thread::spawn(move || {
-            let r = down(&spec, stream, &remote, &session, &stop, world_pid, &ready);
+            let r = down(&spec, stream, &remote, &session, &stop, world_pid, &ready, &shared.token);
             if r.is_err() {
                 failed.store(true, Ordering::Release);
             }
@@ -57,9 +85,9 @@ pub fn run(h: Home) -> Result<(), String> {
     {
         let (spec, remote, session, stop, failed) =
             (h.spec.clone(), h.remote.clone(), session.clone(), stop.clone(), failed.clone());
-        let (ep, ready) = (h.endpoint.as_str().to_string(), ready_tx);
+        let (ep, ready, shared) = (h.endpoint.as_str().to_string(), ready_tx, shared.clone());
         threads.push(std::thread::spawn(move || {
-            let r = up(&spec, &remote, &session, &stop, &ep, &ready);
+            let r = up(&spec, &remote, &session, &stop, &ep, &ready, &shared);
             if r.is_err() {
                 failed.store(true, Ordering::Release);
                 stop.store(true, Ordering::Release);
@@ -80,11 +108,17 @@ pub fn run(h: Home) -> Result<(), String> {
     while !stop.load(Ordering::Acquire) {
         if let Ok(Some(q)) = queryable.recv_timeout(Duration::from_millis(50)) {
             let req = q.payload().map(|p| String::from_utf8_lossy(&p.to_bytes()).into_owned()).unwrap_or_default();
-            let answer = check_request(&req, &h.spec, &h.remote);
+            let answer = parse_request(&req).and_then(|r| {
+                if shared.joined.get().is_some_and(|z| z != r.zid) {
+                    return Err(ALREADY_JOINED.to_string());
+                }
+                check_request(&r, &h.spec, &h.remote)?;
+                admit(&shared.joined, r.zid)
+            });
             let sent = match answer {
                 Ok(()) => q.reply(q.key_expr().clone(), hello.encode()).wait(),
                 Err(why) => {
-                    tracing::warn!("refused a joining host: {why}");
+                    eprintln!("gateway: refused a joining host: {why}");
                     q.reply_err(why).wait()
                 }
             };
@@ -111,9 +145,21 @@ pub fn run(h: Home) -> Result<(), String> {
     }
 }
 
+const ALREADY_JOINED: &str = "another host has already joined this run";
+
+/// One joining host per run: the first accepted, then the same one again only.
+fn admit(joined: &OnceLock<String>, zid: &str) -> Result<(), String> {
+    let first = joined.get_or_init(|| zid.to_string());
+    if first == zid {
+        Ok(())
+    } else {
+        Err(ALREADY_JOINED.into())
+    }
+}
+
 /// The joining host must be built alike and bring exactly the agents `--remote` names.
-fn check_request(req: &str, spec: &BusSpec, remote: &AgentSet) -> Result<(), String> {
-    let (fp, agents) = parse_request(req)?;
+fn check_request(r: &Request<'_>, spec: &BusSpec, remote: &AgentSet) -> Result<(), String> {
+    let (fp, agents) = (r.fingerprint, r.agents);
     if fp != fingerprint() {
         return Err(format!("wire layouts differ: this host {:?}, the joining host {fp:?}", fingerprint()));
     }
@@ -124,7 +170,8 @@ fn check_request(req: &str, spec: &BusSpec, remote: &AgentSet) -> Result<(), Str
     Ok(())
 }
 
-/// One stream of samples, here to there.
+/// One stream of samples, here to there, each with the run's token attached.
+#[allow(clippy::too_many_arguments)]
 fn down(
     spec: &BusSpec,
     stream: Stream,
@@ -133,7 +180,9 @@ fn down(
     stop: &AtomicBool,
     world_pid: Option<u32>,
     ready: &std::sync::mpsc::Sender<()>,
+    token: &Token,
 ) -> Result<(), String> {
+    let attachment = ZBytes::from(token.bytes().to_vec());
     let publisher = session
         .declare_publisher(key(spec.run.as_str(), "down"))
         .congestion_control(CongestionControl::Block)
@@ -149,7 +198,7 @@ fn down(
         out.clear();
         let stopped = reader.poll(SLICE, &mut out).map_err(|e| format!("gateway: {e}"))?;
         for b in out.drain(..) {
-            publisher.put(b).wait().map_err(|e| format!("zenoh: put: {e}"))?;
+            publisher.put(b).attachment(attachment.clone()).wait().map_err(|e| format!("zenoh: put: {e}"))?;
         }
         if stopped {
             return Ok(());
@@ -164,8 +213,9 @@ fn down(
     }
 }
 
-/// Controls and lifecycle, there to here. The peer lost: the error ends the gateway, and
-/// with its pid every remote agent (the world loses them).
+/// Controls and lifecycle, there to here: only samples with the run's token (others
+/// are dropped and counted). The joined peer lost: the error ends the gateway, and with
+/// its pid every remote agent (the world loses them).
 fn up(
     spec: &BusSpec,
     remote: &AgentSet,
@@ -173,28 +223,37 @@ fn up(
     stop: &AtomicBool,
     ep: &str,
     ready: &std::sync::mpsc::Sender<()>,
+    shared: &Shared,
 ) -> Result<(), String> {
-    let sub = session
-        .declare_subscriber(key(spec.run.as_str(), "up"))
-        .wait()
-        .map_err(|e| format!("zenoh: declare subscriber: {e}"))?;
+    let up_key = key(spec.run.as_str(), "up");
+    let sub = session.declare_subscriber(&up_key).wait().map_err(|e| format!("zenoh: declare subscriber: {e}"))?;
     let mut writer = HomeWriter::new(spec, remote).map_err(|e| format!("gateway: {e}"))?;
     let _ = ready.send(());
     let mut peer = PeerWatch::default();
     while !stop.load(Ordering::Acquire) {
         match sub.recv_timeout(SLICE) {
             Ok(Some(s)) => {
-                writer.publish(&s.payload().to_bytes()).map_err(|e| format!("gateway: {e}"))?;
+                publish(&mut writer, shared, &up_key, &s)?;
                 while let Ok(Some(s)) = sub.try_recv() {
-                    writer.publish(&s.payload().to_bytes()).map_err(|e| format!("gateway: {e}"))?;
+                    publish(&mut writer, shared, &up_key, &s)?;
                 }
             }
             Ok(None) => writer.housekeep(),
             Err(e) => return Err(format!("zenoh: receive: {e}")),
         }
-        if peer.lost(session) {
+        // no peer to watch before a handshake was accepted (a foreign one may come and go)
+        if shared.joined.get().is_some_and(|z| peer.lost(session, Some(z))) {
             return Err(format!("gateway: lost the peer on {ep}: its agents are gone"));
         }
     }
     Ok(())
+}
+
+/// Publishes a relayed sample here if it carries the run's token; else drops and counts it.
+fn publish(writer: &mut HomeWriter, shared: &Shared, key: &str, s: &zenoh::sample::Sample) -> Result<(), String> {
+    if !shared.token.admits(s) {
+        shared.foreign.note(key);
+        return Ok(());
+    }
+    writer.publish(&s.payload().to_bytes()).map_err(|e| format!("gateway: {e}"))
 }

@@ -1,5 +1,6 @@
-//! `cordon join tcp/HOST:PORT --agents SET`: run this host's agents of a run whose
-//! world is on another host (`cordon run --listen`; docs/hosts.md).
+//! `cordon join tcp/HOST:PORT --agents SET` (or `tls/HOST:PORT --tls-ca FILE`, and
+//! `--user U --password-file FILE`): run this host's agents of a run whose world is on
+//! another host (`cordon run --listen`; docs/hosts.md).
 
 use cordon::join::{join as join_run, JoinError, JoinOpts};
 use cordon_bus::process::Exit;
@@ -17,16 +18,22 @@ pub struct JoinArgs {
     /// Give up if the first host does not answer within this (s).
     #[arg(long, default_value_t = 3.0)]
     pub timeout_s: f64,
+    /// TLS (a tls/ endpoint) and user/password authentication (docs/hosts.md "Security").
+    #[command(flatten)]
+    pub security: cordon_bus::relay::JoinSecurity,
 }
 
 /// Join; the exit code is the gateway's.
 pub fn join(a: &JoinArgs) -> Result<(), Exit> {
-    let endpoint = super::run::check_endpoint(&a.endpoint).map_err(Exit::Input)?;
+    let t = cordon_bus::relay::parse_endpoint(&a.endpoint).map_err(Exit::Input)?;
+    a.security.check(t, "endpoint", &a.endpoint).map_err(Exit::Input)?;
+    let endpoint = a.endpoint.clone();
     let bin_dir = std::env::current_exe()
         .ok()
         .and_then(|p| p.parent().map(Path::to_path_buf))
         .ok_or_else(|| Exit::Run("cannot locate the cordon binaries".into()))?;
-    let opts = JoinOpts { bin_dir, endpoint, agents: a.agents.clone(), timeout_s: a.timeout_s };
+    let opts =
+        JoinOpts { bin_dir, endpoint, agents: a.agents.clone(), timeout_s: a.timeout_s, security: a.security.clone() };
     match join_run(&opts) {
         Ok(n) => {
             println!("joined the run at {}: {n} processes on this host, all ended", a.endpoint);

@@ -62,6 +62,10 @@ pub struct RunArgs {
     /// inclusive); this host does not start them.
     #[arg(long, value_name = "AGENTS", requires = "listen")]
     pub remote: Option<String>,
+    /// With --listen: TLS (a tls/ endpoint) and user/password authentication of the
+    /// joining host (docs/hosts.md "Security").
+    #[command(flatten)]
+    pub listen_security: cordon_bus::relay::ListenSecurity,
 }
 
 /// Fly the mission; bad input (the scenario, an earlier run in the way) is refused
@@ -170,11 +174,19 @@ pub fn run_multiprocess(model: &Model, dir: &Path, a: &RunArgs) -> Result<(), Ex
         .and_then(|p| p.parent().map(Path::to_path_buf))
         .ok_or_else(|| Exit::Run("cannot locate the cordon binaries".into()))?;
     let listen = match (&a.listen, &a.remote) {
-        (Some(endpoint), Some(remote)) => Some(launch::Listen {
-            endpoint: check_endpoint(endpoint).map_err(|e| Exit::Input(format!("--listen {e}")))?,
-            remote: cordon_bus::relay::AgentSet::parse(remote, &model.fleet())
-                .map_err(|e| Exit::Input(format!("--remote {e}")))?,
-        }),
+        (Some(endpoint), Some(remote)) => {
+            let t = cordon_bus::relay::parse_endpoint(endpoint).map_err(|e| Exit::Input(format!("--listen {e}")))?;
+            a.listen_security.check(t, "--listen", endpoint).map_err(Exit::Input)?;
+            Some(launch::Listen {
+                endpoint: endpoint.clone(),
+                remote: cordon_bus::relay::AgentSet::parse(remote, &model.fleet())
+                    .map_err(|e| Exit::Input(format!("--remote {e}")))?,
+                security: a.listen_security.clone(),
+            })
+        }
+        _ if !a.listen_security.args().is_empty() => {
+            return Err(Exit::Input("--tls-cert, --tls-key, --auth-file: only with --listen".into()))
+        }
         _ => None,
     };
     let auction = model.scenario.ugv.assignment == cordon_core::scenario::AssignmentKind::Auction;
@@ -221,15 +233,6 @@ pub fn run_multiprocess(model: &Model, dir: &Path, a: &RunArgs) -> Result<(), Ex
         dir.display()
     );
     Ok(())
-}
-
-/// `tcp/HOST:PORT` (the one transport of the gateway).
-pub fn check_endpoint(e: &str) -> Result<String, String> {
-    let rest = e.strip_prefix("tcp/").ok_or_else(|| format!("{e:?}: expected tcp/HOST:PORT"))?;
-    match rest.rsplit_once(':') {
-        Some((host, port)) if !host.is_empty() && port.parse::<u16>().is_ok() => Ok(e.to_string()),
-        _ => Err(format!("{e:?}: expected tcp/HOST:PORT with a port 0..=65535")),
-    }
 }
 
 /// Draw the run's figures from what the figure recorder kept; a plotting problem is a

@@ -22,7 +22,7 @@ use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::ipc;
 
-use super::codec::{self, CodecError, Decoded, NoHeader};
+use super::codec::{self, CodecError, Decoded};
 use super::split::AgentSet;
 use crate::domain::create_node;
 use crate::dropped::{Dropped, Why};
@@ -364,7 +364,7 @@ impl AwayReader {
                 changed = self.states.iter().flatten().copied().collect();
             }
             if !changed.is_empty() {
-                out.push(codec::encode(codec::TAG_LIFECYCLE, &NoHeader, &changed));
+                out.push(codec::encode_lifecycle(&changed));
             }
         }
         let mut batch: Vec<Control> = Vec::new();
@@ -386,7 +386,7 @@ impl AwayReader {
             }
         }
         if !batch.is_empty() {
-            out.push(codec::encode(codec::TAG_CONTROLS, &NoHeader, &batch));
+            out.push(codec::encode_controls(&batch));
         }
         Ok(())
     }

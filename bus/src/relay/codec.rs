@@ -88,6 +88,17 @@ pub(crate) fn encode<H: Plain, T: Plain>(tag: u32, header: &H, items: &[T]) -> V
     out
 }
 
+/// The host 2 → host 1 bytes of these controls, as the away gateway relays them (the
+/// tests' foreign Zenoh peer forges such samples too).
+pub fn encode_controls(items: &[Control]) -> Vec<u8> {
+    encode(TAG_CONTROLS, &NoHeader, items)
+}
+
+/// The host 2 → host 1 bytes of these lifecycle announcements.
+pub fn encode_lifecycle(items: &[Lifecycle]) -> Vec<u8> {
+    encode(TAG_LIFECYCLE, &NoHeader, items)
+}
+
 /// Why relayed bytes are not a sample.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum CodecError {

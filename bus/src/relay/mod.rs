@@ -29,10 +29,15 @@
 
 pub mod away;
 pub mod codec;
+pub mod endpoint;
+pub mod foreign;
 pub mod home;
+pub mod security;
 pub mod split;
 
 pub use away::{AwayReader, AwayWriter, Relayed};
 pub use codec::{fingerprint, CodecError};
+pub use endpoint::{parse_endpoint, Transport};
 pub use home::{HomeReader, HomeWriter, Stream};
+pub use security::{JoinSecurity, ListenSecurity};
 pub use split::AgentSet;
