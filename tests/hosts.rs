@@ -100,7 +100,7 @@ fn watch_until_up(script: u32, seen: &mut Vec<u32>) -> usize {
 }
 
 /// A two-host run: equal to one host byte for byte, nothing left on either host.
-fn assert_equal_and_clean(child: Child, dir: &Path, run_id: &str, seen: &mut Vec<u32>, gateways: usize) -> String {
+fn assert_equal_and_clean(child: Child, dir: &Path, run_id: &str, seen: &[u32], gateways: usize) -> String {
     let out = child.wait_with_output().expect("wait");
     let err = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(out.status.success(), "two-hosts.sh failed: {err}");
@@ -128,7 +128,7 @@ fn two_hosts_equal_one_host_and_leave_nothing() {
     // every process of both hosts, seen while the run goes
     let mut seen = Vec::new();
     let gateways = watch_until_up(child.id(), &mut seen);
-    assert_equal_and_clean(child, &two, &run_id, &mut seen, gateways);
+    assert_equal_and_clean(child, &two, &run_id, &seen, gateways);
 }
 
 #[test]
@@ -157,7 +157,7 @@ fn over_tls_with_a_password_two_hosts_equal_one_host() {
         .collect();
     assert!(cmdlines.iter().filter(|c| c.contains("tls/127.0.0.1")).count() >= 2, "{cmdlines:?}");
     assert!(cmdlines.iter().any(|c| c.contains("--password-file")), "{cmdlines:?}");
-    assert_equal_and_clean(child, &two, &run_id, &mut seen, gateways);
+    assert_equal_and_clean(child, &two, &run_id, &seen, gateways);
 }
 
 #[test]
@@ -182,7 +182,7 @@ fn a_foreign_zenoh_peer_is_dropped_counted_and_changes_nothing() {
     let said = String::from_utf8_lossy(&rogue.stdout);
     assert!(rogue.status.success(), "{said} {}", String::from_utf8_lossy(&rogue.stderr));
     assert!(String::from_utf8_lossy(&rogue.stderr).contains("already joined"), "a second hello is refused");
-    let err = assert_equal_and_clean(child, &two, &run_id, &mut seen, gateways);
+    let err = assert_equal_and_clean(child, &two, &run_id, &seen, gateways);
     let s = cordon_testkit::summary(&two);
     let faults = s["faults"].as_array().cloned().unwrap_or_default();
     let counted: Vec<u64> = faults

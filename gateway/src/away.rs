@@ -91,8 +91,12 @@ fn unreachable(session: &Session, j: &Join) -> String {
     let told = if why.contains("close message") {
         "the first host refused the session: authentication failed (check --user and --password-file against \
          its --auth-file)"
-    } else if why.contains("certificate") || why.contains("TLS") || why.contains("tls") {
-        "the TLS handshake failed (check --tls-ca and the name in the first host's certificate)"
+    } else if why.contains("Connection refused") {
+        "nothing answers there"
+    } else if why.contains("early eof") {
+        "the first host closed the connection at once (does it listen on tls/? then join tls/ with --tls-ca)"
+    } else if why.contains("certificate") || why.contains("TLS") {
+        "the TLS handshake failed (check --tls-ca, the name in the first host's certificate, tls/ on both sides)"
     } else if peer {
         "a Zenoh session opened but nobody answered the handshake"
     } else {
