@@ -58,11 +58,12 @@ const _: () = {
 };
 
 /// What both hosts must agree on before relaying bytes: byte order, the relay's
-/// version and every relayed type's size.
+/// version (2: the hello carries the joiner's Zenoh id and the run's token) and every
+/// relayed type's size.
 pub fn fingerprint() -> String {
     let endian = if cfg!(target_endian = "little") { "le" } else { "be" };
     format!(
-        "cordon-relay-1 {endian} vs{} fh{} g{} c{} gh{} mh{} l{} m{MSG_WORDS}",
+        "cordon-relay-2 {endian} vs{} fh{} g{} c{} gh{} mh{} l{} m{MSG_WORDS}",
         size_of::<VehicleState>(),
         size_of::<FrameHeader>(),
         size_of::<Globals>(),
@@ -211,6 +212,6 @@ mod tests {
         assert_eq!(d.item::<NoHeader, Control>(0), Some(c[0]));
         let g = encode::<Globals, VehicleState>(TAG_GLOBALS, &Globals { tick: 9, ..Default::default() }, &[]);
         assert_eq!(Decoded::new(&g).unwrap().header::<Globals>().tick, 9);
-        assert!(fingerprint().starts_with("cordon-relay-1"));
+        assert!(fingerprint().starts_with("cordon-relay-2"));
     }
 }
