@@ -18,7 +18,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Cmd {
     /// Fly a scenario's whole mission and write the run directory.
-    Run(run::RunArgs),
+    Run(Box<run::RunArgs>),
     /// Run this host's agents of a run whose world is on another host (started there
     /// with `cordon run --listen`): a gateway and the agents of --agents (docs/hosts.md).
     Join(join::JoinArgs),
