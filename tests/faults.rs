@@ -168,6 +168,24 @@ fn sigterm_to_cordon_run_stops_cleanly_and_says_interrupted() {
 }
 
 #[test]
+fn sigterm_while_the_world_waits_for_a_process_stops_at_once() {
+    let _g = serial();
+    let d = tmpdir("sigterm-ready");
+    // ugv 7 is left to a process nobody starts: the world waits (60 s by default)
+    let child = spawn(&d, &["--external", "ugv:7"]);
+    let pid = child.id();
+    let procs = wait_running(pid, 40);
+    let t = Instant::now();
+    kill(pid, libc::SIGTERM);
+    let out = child.wait_with_output().expect("wait");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(t.elapsed() < Duration::from_secs(5), "stopped after {:?}: {err}", t.elapsed());
+    assert_all_gone(&procs);
+    assert!(leftovers(&format!("-{pid}.")).is_empty());
+}
+
+#[test]
 fn after_a_crashed_run_clean_removes_its_leftovers_and_a_new_run_works() {
     let _g = serial();
     let d = tmpdir("crash");

@@ -220,8 +220,9 @@ impl LifecycleWatch {
         }
     }
 
-    /// Polls until every agent (and the coordinator if expected) is ready or the
-    /// deadline passes; returns the report either way — check
+    /// Polls until every agent (and the coordinator if expected) is ready, the deadline
+    /// passes or SIGINT / SIGTERM asks this process to stop
+    /// ([`crate::process::stop_requested`]); returns the report either way — check
     /// [`ReadyReport::all_ready`].
     pub fn wait_ready(&mut self, expect_coordinator: bool, deadline: Instant) -> Result<ReadyReport, BusError> {
         self.wait_ready_with(expect_coordinator, deadline, || {})
@@ -236,7 +237,7 @@ impl LifecycleWatch {
         loop {
             self.poll()?;
             let r = self.report(expect_coordinator);
-            if r.all_ready() || Instant::now() >= deadline {
+            if r.all_ready() || Instant::now() >= deadline || crate::process::stop_requested() {
                 return Ok(r);
             }
             housekeep();

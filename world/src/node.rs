@@ -52,6 +52,8 @@ pub enum NodeError {
     Record(#[from] RecordError),
     #[error("world: {0}")]
     Init(#[from] InitError),
+    #[error("world: interrupted (SIGINT / SIGTERM) before every process came up")]
+    Interrupted,
 }
 
 /// Options of the world process.
@@ -157,6 +159,10 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
     let mut port = WorldPort::new(spec)?;
     port.announce_ready()?;
     let report = port.wait_ready(true, Instant::now() + d.ready)?;
+    if !report.all_ready() && stop_requested() {
+        let _ = port.publish_stop(0, 0.0);
+        return Err(NodeError::Interrupted);
+    }
     if !report.all_ready() {
         let mut who: Vec<String> = report
             .missing_agents
