@@ -38,9 +38,9 @@ fn a_short_real_time_run_records_ages_and_a_slow_agent_goes_stale() {
     let _g = serial();
     let dir = tmpdir("rt-slow");
     let d = dir.to_string_lossy();
-    // 20 s of mission at x4 (5 s of wall time); ugv 4 needs 200 ms a step: 16 ticks. Known
-    // bug (docs/realtime.md "Known bug"): a slow agent on the other core slot than agent 0
-    // (an odd fleet number, e.g. ugv 3) makes ugv 0 lose its commands in about 1 of 3 runs
+    // 20 s of mission at x4 (5 s of wall time); ugv 3 needs 200 ms a step: 16 ticks. An odd
+    // fleet number: the other core slot than ugv 0, the leader of its own (with it, ugv 0
+    // once threw away the globals that came ahead and skipped every frame after)
     let out = cordon(&[
         "run",
         &paper().to_string_lossy(),
@@ -53,7 +53,7 @@ fn a_short_real_time_run_records_ages_and_a_slow_agent_goes_stale() {
         "--set",
         "run.max_time=20",
         "--fault",
-        "ugv:4:slow:200000",
+        "ugv:3:slow:200000",
     ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let s = summary(&dir);
@@ -68,14 +68,16 @@ fn a_short_real_time_run_records_ages_and_a_slow_agent_goes_stale() {
     let by = ages(&dir);
     assert_eq!(by.len(), 41, "every vehicle, every tick");
     assert!(by.values().all(|(a, _)| a.len() as u64 == ticks));
-    let (slow, slow_stale) = &by["ugv4"];
-    assert!(median(slow) >= 10, "ugv 4 sleeps 200 ms a step of 12.5 ms: median age {}", median(slow));
-    assert!(*slow_stale as f64 > 0.5 * ticks as f64, "ugv 4 stale on {slow_stale} of {ticks} ticks");
+    assert_eq!(s["faults"].as_array().map(Vec::len), Some(0), "no vehicle lost: {}", s["faults"]);
+    let (slow, slow_stale) = &by["ugv3"];
+    assert!(median(slow) >= 10, "ugv 3 sleeps 200 ms a step of 12.5 ms: median age {}", median(slow));
+    assert!(*slow_stale as f64 > 0.5 * ticks as f64, "ugv 3 stale on {slow_stale} of {ticks} ticks");
     let stale = rt["stale"].as_u64().expect("stale");
     assert!(stale >= *slow_stale && rt["stale_vehicles"].as_u64() >= Some(1));
     for (who, (a, _)) in &by {
-        if who != "ugv4" {
-            assert!(median(a) < median(slow), "{who}: median age {} vs the slow agent's {}", median(a), median(slow));
+        if who != "ugv3" {
+            // the others keep up: one slow agent holds no one back
+            assert!(median(a) <= 2, "{who}: median age {} ticks (the slow agent's {})", median(a), median(slow));
         }
     }
     let p99 = rt["age_ticks"]["p99"].as_f64().expect("p99");

@@ -80,6 +80,11 @@ pub struct AgentPort {
     roster: RosterReader,
     /// Only an agent whose law needs the coordinator's globals reads them.
     globals: Option<GlobalsSubscriber>,
+    /// Globals of a tick after the one waited for, received while draining: kept for
+    /// the next wait. On the wall clock globals(t + 1) can come while the agent is still
+    /// on tick t; thrown away, the agent never found its own tick's globals again and
+    /// skipped every frame (docs/realtime.md). In lockstep it stays empty.
+    ahead: Option<Globals>,
     /// Only UGVs read goals.
     goals: Option<GoalsReader>,
     /// The neighbours' messages (a run with `comm.messages`).
@@ -127,6 +132,7 @@ impl AgentPort {
             frames: FrameReader::new(services::frame_subscriber(&node, spec)?),
             roster: RosterReader::default(),
             globals: if globals { Some(services::globals_subscriber(&node, spec)?) } else { None },
+            ahead: None,
             goals: match agent.kind {
                 Kind::Ugv => Some(GoalsReader::new(services::goals_subscriber(&node, spec)?)),
                 Kind::Uav => None,
@@ -214,7 +220,7 @@ impl AgentPort {
     /// agent fell behind), [`BusError::Stopped`] on the stop frame, and
     /// [`BusError::Timeout`] after `deadline`.
     pub fn wait_globals(&mut self, tick: u64, deadline: Instant) -> Result<Globals, BusError> {
-        let AgentPort { wake, frames, roster, globals, announcer, dropped, spec, node, id, .. } = self;
+        let AgentPort { wake, frames, roster, globals, ahead, announcer, dropped, spec, node, id, .. } = self;
         let (id, wake) = (*id, &*wake);
         let Some(globals) = globals.as_ref() else {
             return Err(BusError::InvalidSize { what: "globals", detail: "this agent's port reads no globals".into() });
@@ -228,7 +234,12 @@ impl AgentPort {
             || {
                 let reg = roster.poll(node, spec)?;
                 let mut found = None;
-                let mut newest = None;
+                // what an earlier wait received ahead of its tick
+                match ahead.take() {
+                    Some(g) if g.tick == tick => found = Some(g),
+                    Some(g) if g.tick > tick => *ahead = Some(g),
+                    _ => {}
+                }
                 while let Some(s) = globals.receive().map_err(|e| BusError::iox("receive globals", e))? {
                     let w = *s.payload();
                     let from = s.header().publisher_id().value();
@@ -246,16 +257,16 @@ impl AgentPort {
                     }
                     if g.tick == tick {
                         found = Some(g);
-                    } else if g.tick > tick {
-                        newest = newest.max(Some(g.tick));
+                    } else if g.tick > tick && ahead.is_none_or(|a| g.tick > a.tick) {
+                        *ahead = Some(g);
                     }
                 }
                 if found.is_some() {
                     return Ok(found);
                 }
                 let superseded = |newest| BusError::Superseded { what: "globals", wanted: tick, newest };
-                if let Some(n) = newest {
-                    return Err(superseded(n));
+                if let Some(a) = ahead.as_ref() {
+                    return Err(superseded(a.tick));
                 }
                 frames.drain(reg.map(|r| r.frame), &spec.shape, dropped)?;
                 match frames.peek() {
