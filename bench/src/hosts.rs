@@ -46,6 +46,8 @@ pub struct HostsReport {
     pub remote: String,
     /// The session's security: `tcp`, `tls`, `tcp+auth` or `tls+auth`.
     pub security: String,
+    /// Each of [`crate::hops::HOPS`]: its times (us) over every tick of the two-host runs.
+    pub hops: Vec<Vec<f64>>,
 }
 
 fn tick_of(dir: &Path) -> Result<Tick, BenchError> {
@@ -90,6 +92,9 @@ pub fn run(c: &HostsConfig) -> Result<HostsReport, BenchError> {
     }
     let local_dir = root.join("runs/bench/hosts-local");
     let two_dir = root.join("runs/bench/hosts-two");
+    // the gateways' hop logs: outside /tmp, which each host has its own of
+    let hop_dir = root.join("runs/bench/hosts-hops");
+    let mut hops = vec![Vec::new(); crate::hops::HOPS.len()];
     let seed = c.seed.to_string();
     let mut rounds = Vec::new();
     for r in 0..c.rounds {
@@ -109,8 +114,17 @@ pub fn run(c: &HostsConfig) -> Result<HostsReport, BenchError> {
                     cmd.env("CORDON_REMOTE", remote);
                 }
                 cmd.env("CORDON_TLS", if c.tls { "1" } else { "0" }).env("CORDON_AUTH", if c.auth { "1" } else { "0" });
+                let _ = std::fs::remove_dir_all(&hop_dir);
+                std::fs::create_dir_all(&hop_dir)
+                    .map_err(|e| BenchError::io(format!("create {}", hop_dir.display()), &e))?;
+                cmd.env(cordon_bus::relay::hops::HOP_LOG_ENV, &hop_dir);
                 status("two-hosts", &mut cmd)?;
                 pair[1] = Some(tick_of(&two_dir)?);
+                let mut stamps = crate::hops::Stamps::new();
+                crate::hops::read(&hop_dir, &mut stamps)?;
+                for (all, new) in hops.iter_mut().zip(crate::hops::durations(&stamps)) {
+                    all.extend(new);
+                }
             }
         }
         if let [Some(a), Some(b)] = pair {
@@ -118,7 +132,19 @@ pub fn run(c: &HostsConfig) -> Result<HostsReport, BenchError> {
         }
     }
     let security = format!("{}{}", if c.tls { "tls" } else { "tcp" }, if c.auth { "+auth" } else { "" });
-    Ok(HostsReport { rounds, remote: c.remote.clone().unwrap_or_else(|| "the script's default".into()), security })
+    let _ = std::fs::remove_dir_all(&hop_dir);
+    let remote = c.remote.clone().unwrap_or_else(|| "the script's default".into());
+    Ok(HostsReport { rounds, remote, security, hops })
+}
+
+/// The `q` quantile (nearest rank), NaN of nothing.
+fn quantile(v: &[f64], q: f64) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    match v.len() {
+        0 => f64::NAN,
+        n => v[((q * n as f64).ceil() as usize).clamp(1, n) - 1],
+    }
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -151,6 +177,14 @@ impl HostsReport {
         let m = |f: fn(&(Tick, Tick)) -> f64| median(self.rounds.iter().map(f).collect());
         let (a50, a99, b50, b99) = (m(|r| r.0.p50), m(|r| r.0.p99), m(|r| r.1.p50), m(|r| r.1.p99));
         s.push_str(&format!("| median | {a50:.0} | {a99:.0} | {b50:.0} | {b99:.0} | {:.2} |\n", b50 / a50));
+        s.push_str(
+            "\nWhere a two-host tick goes (the gateways' hop logs, every tick of every two-host run but tick 0; \
+             one machine's CLOCK_MONOTONIC):\n\n| hop | p50 us | p99 us | ticks |\n| --- | --- | --- | --- |\n",
+        );
+        for (h, v) in crate::hops::HOPS.iter().zip(&self.hops) {
+            let (p50, p99) = (quantile(v, 0.5), quantile(v, 0.99));
+            s.push_str(&format!("| {} | {p50:.0} | {p99:.0} | {} |\n", h.name, v.len()));
+        }
         s
     }
 }

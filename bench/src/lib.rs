@@ -22,6 +22,7 @@
 #![warn(missing_docs)]
 
 mod error;
+pub mod hops;
 pub mod hosts;
 pub mod latency;
 pub mod live;

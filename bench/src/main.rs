@@ -44,7 +44,8 @@ enum Cmd {
         set: Vec<String>,
     },
     /// The mission with part of the agents on a second host (scripts/two-hosts.sh, root)
-    /// against all on one host, alternating: tick p50/p99 (docs/hosts.md).
+    /// against all on one host, alternating: tick p50/p99, and where a two-host tick goes
+    /// hop by hop (docs/hosts.md).
     Hosts {
         #[arg(default_value = "scenarios/paper.toml")]
         scenario: PathBuf,

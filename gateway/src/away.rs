@@ -9,6 +9,7 @@ use std::sync::{mpsc, Arc};
 use std::time::{Duration, Instant};
 
 use cordon_bus::process::stop_requested;
+use cordon_bus::relay::hops::{key_of, stamp, stamp_key, HopLog, Point};
 use cordon_bus::relay::{fingerprint, AgentSet, AwayReader, AwayWriter, Relayed};
 use cordon_bus::wire::STATE_EXITING;
 use cordon_bus::BusSpec;
@@ -127,7 +128,8 @@ fn serve(session: &Session, j: &Join, hello: &Hello, file: &PathBuf) -> Result<(
     let local = AgentSet::parse(&hello.agents, &spec.shape.fleet).map_err(JoinError::Run)?;
     let token = Arc::new(Token::parse(&hello.token).map_err(|e| JoinError::Run(format!("gateway: hello: {e}")))?);
     let foreign = Arc::new(Foreign::default());
-    let r = relay(session, j.endpoint.as_str(), hello, file, (&spec, &local), (&token, &foreign));
+    let hops = Arc::new(HopLog::from_env("away").map_err(|e| JoinError::Run(format!("gateway: hop log: {e}")))?);
+    let r = relay(session, j.endpoint.as_str(), hello, file, (&spec, &local), (&token, &foreign, &hops));
     let n = foreign.count();
     if n > 0 {
         eprintln!("gateway: dropped {n} samples from Zenoh peers other than the first host's gateway");
@@ -142,14 +144,14 @@ fn relay(
     hello: &Hello,
     file: &Path,
     (spec, local): (&BusSpec, &AgentSet),
-    (token, foreign): (&Arc<Token>, &Arc<Foreign>),
+    (token, foreign, hops): (&Arc<Token>, &Arc<Foreign>, &Arc<Option<HopLog>>),
 ) -> Result<(), JoinError> {
     let stop = Arc::new(AtomicBool::new(false));
     let finished = Arc::new(AtomicBool::new(false));
     let (ready_tx, ready_rx) = mpsc::channel::<Result<(), String>>();
     let ep = ep.to_string();
     let t_down = {
-        let (token, foreign) = (token.clone(), foreign.clone());
+        let (token, foreign, hops) = (token.clone(), foreign.clone(), hops.clone());
         let (spec, local, session, stop, finished, tx, ep) = (
             spec.clone(),
             local.clone(),
@@ -160,7 +162,7 @@ fn relay(
             ep.clone(),
         );
         std::thread::spawn(move || {
-            let r = down(&spec, &local, &session, &stop, &finished, &tx, &ep, (&token, &foreign));
+            let r = down(&spec, &local, &session, &stop, &finished, &tx, &ep, (&token, &foreign, (*hops).as_ref()));
             stop.store(true, Ordering::Release);
             finished.store(true, Ordering::Release);
             r
@@ -169,9 +171,9 @@ fn relay(
     let t_up = {
         let (spec, local, session, stop, finished, tx) =
             (spec.clone(), local.clone(), session.clone(), stop.clone(), finished.clone(), ready_tx);
-        let token = token.clone();
+        let (token, hops) = (token.clone(), hops.clone());
         std::thread::spawn(move || {
-            let r = up(&spec, &local, &session, &stop, &finished, &tx, &token);
+            let r = up(&spec, &local, &session, &stop, &finished, &tx, (&token, (*hops).as_ref()));
             finished.store(true, Ordering::Release);
             r
         })
@@ -226,7 +228,7 @@ fn down(
     finished: &AtomicBool,
     ready: &mpsc::Sender<Result<(), String>>,
     ep: &str,
-    (token, foreign): (&Token, &Foreign),
+    (token, foreign, hops): (&Token, &Foreign, Option<&HopLog>),
 ) -> Result<(), String> {
     let down_key = key(spec.run.as_str(), "down");
     let sub = session.declare_subscriber(&down_key).wait();
@@ -243,9 +245,11 @@ fn down(
         match sub.recv_timeout(SLICE) {
             Ok(Some(s)) if !token.admits(&s) => foreign.note(&down_key),
             Ok(Some(s)) => {
-                if let Relayed::Frame { stop: true, .. } =
-                    writer.publish(&s.payload().to_bytes()).map_err(|e| format!("gateway: {e}"))?
-                {
+                let bytes = s.payload().to_bytes();
+                stamp(hops, Point::AwayRecv, &bytes);
+                let relayed = writer.publish(&bytes).map_err(|e| format!("gateway: {e}"))?;
+                stamp(hops, Point::AwayPub, &bytes);
+                if let Relayed::Frame { stop: true, .. } = relayed {
                     stop.store(true, Ordering::Release);
                     // keep the publishers until the agents have read the stop
                     while !finished.load(Ordering::Acquire) {
@@ -275,7 +279,7 @@ fn up(
     stop: &AtomicBool,
     finished: &AtomicBool,
     ready: &mpsc::Sender<Result<(), String>>,
-    token: &Token,
+    (token, hops): (&Token, Option<&HopLog>),
 ) -> Result<(), String> {
     let attachment = ZBytes::from(token.bytes().to_vec());
     let publisher = session
@@ -291,8 +295,13 @@ fn up(
     loop {
         out.clear();
         reader.poll(SLICE, &mut out).map_err(|e| format!("gateway: {e}"))?;
+        for b in &out {
+            stamp(hops, Point::AwayIn, b);
+        }
         for b in out.drain(..) {
+            let k = key_of(hops, &b);
             publisher.put(b).attachment(attachment.clone()).wait().map_err(|e| format!("zenoh: put: {e}"))?;
+            stamp_key(hops, Point::AwayPut, k);
         }
         if finished.load(Ordering::Acquire) {
             return Ok(());

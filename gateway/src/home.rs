@@ -8,6 +8,7 @@ use std::sync::{Arc, OnceLock};
 use std::time::Duration;
 
 use cordon_bus::process::{alive, stop_requested};
+use cordon_bus::relay::hops::{key_of, stamp, stamp_key, HopLog, Point};
 use cordon_bus::relay::{fingerprint, AgentSet, HomeReader, HomeWriter, Stream};
 use cordon_bus::BusSpec;
 use zenoh::bytes::ZBytes;
@@ -39,11 +40,14 @@ struct Shared {
     /// The Zenoh id of the joined gateway, once its handshake was accepted.
     joined: OnceLock<String>,
     foreign: Foreign,
+    /// `CORDON_HOP_LOG`: when each sample passed this gateway (`cordon bench hosts`).
+    hops: Option<HopLog>,
 }
 
 /// Runs until the world's stop frame went out (Ok) or something failed (the message).
 pub fn run(h: Home) -> Result<(), String> {
-    let shared = Arc::new(Shared { token: Token::draw()?, joined: OnceLock::new(), foreign: Foreign::default() });
+    let hops = HopLog::from_env("home").map_err(|e| format!("gateway: hop log: {e}"))?;
+    let shared = Arc::new(Shared { token: Token::draw()?, joined: OnceLock::new(), foreign: Foreign::default(), hops });
     let session = crate::session::open(&h.endpoint, &h.security)?;
     let r = relay(&h, &session, &shared);
     let n = shared.foreign.count();
@@ -74,7 +78,7 @@ fn relay(h: &Home, session: &Session, shared: &Arc<Shared>) -> Result<(), String
             (h.spec.clone(), h.remote.clone(), session.clone(), stop.clone(), failed.clone());
         let (world_pid, ready, shared) = (h.world_pid, ready_tx.clone(), shared.clone());
         threads.push(std::thread::spawn(move || {
-            let r = down(&spec, stream, &remote, &session, &stop, world_pid, &ready, &shared.token);
+            let r = down(&spec, stream, &remote, &session, &stop, world_pid, &ready, &shared);
             if r.is_err() {
                 failed.store(true, Ordering::Release);
             }
@@ -180,9 +184,10 @@ fn down(
     stop: &AtomicBool,
     world_pid: Option<u32>,
     ready: &std::sync::mpsc::Sender<()>,
-    token: &Token,
+    shared: &Shared,
 ) -> Result<(), String> {
-    let attachment = ZBytes::from(token.bytes().to_vec());
+    let attachment = ZBytes::from(shared.token.bytes().to_vec());
+    let hops = shared.hops.as_ref();
     let publisher = session
         .declare_publisher(key(spec.run.as_str(), "down"))
         .congestion_control(CongestionControl::Block)
@@ -197,8 +202,13 @@ fn down(
     loop {
         out.clear();
         let stopped = reader.poll(SLICE, &mut out).map_err(|e| format!("gateway: {e}"))?;
+        for b in &out {
+            stamp(hops, Point::HomeIn, b);
+        }
         for b in out.drain(..) {
+            let k = key_of(hops, &b);
             publisher.put(b).attachment(attachment.clone()).wait().map_err(|e| format!("zenoh: put: {e}"))?;
+            stamp_key(hops, Point::HomePut, k);
         }
         if stopped {
             return Ok(());
@@ -255,5 +265,9 @@ fn publish(writer: &mut HomeWriter, shared: &Shared, key: &str, s: &zenoh::sampl
         shared.foreign.note(key);
         return Ok(());
     }
-    writer.publish(&s.payload().to_bytes()).map_err(|e| format!("gateway: {e}"))
+    let bytes = s.payload().to_bytes();
+    stamp(shared.hops.as_ref(), Point::HomeRecv, &bytes);
+    writer.publish(&bytes).map_err(|e| format!("gateway: {e}"))?;
+    stamp(shared.hops.as_ref(), Point::HomePub, &bytes);
+    Ok(())
 }

@@ -100,6 +100,21 @@ pub fn encode_lifecycle(items: &[Lifecycle]) -> Vec<u8> {
     encode(TAG_LIFECYCLE, &NoHeader, items)
 }
 
+/// The tag and tick of relayed bytes, for the hop log (`hops.rs`): a frame's, globals'
+/// or messages' tick, the highest tick of a batch of controls. None for goals, lifecycle
+/// and anything malformed.
+pub fn tag_and_tick(bytes: &[u8]) -> Option<(u32, u64)> {
+    let d = Decoded::new(bytes).ok()?;
+    let tick = match d.tag {
+        TAG_FRAME => d.header::<FrameHeader>().tick,
+        TAG_GLOBALS => d.header::<Globals>().tick,
+        TAG_MESSAGES => d.header::<MessagesHeader>().tick,
+        TAG_CONTROLS => (0..d.count).filter_map(|i| d.item::<NoHeader, Control>(i)).map(|c| c.tick).max()?,
+        _ => return None,
+    };
+    Some((d.tag, tick))
+}
+
 /// Why relayed bytes are not a sample.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum CodecError {

@@ -32,6 +32,7 @@ pub mod codec;
 pub mod endpoint;
 pub mod foreign;
 pub mod home;
+pub mod hops;
 pub mod security;
 pub mod split;
 
