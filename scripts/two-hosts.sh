@@ -9,7 +9,11 @@
 #           (`unshare --mount`, root) with private tmpfs on /dev/shm and /tmp: no
 #           shared-memory file of one host can be seen by the other.
 # SET is $CORDON_REMOTE, by default the upper half of the UGVs and the last UAV (the
-# paper: ugv:19..37,uav:2). PORT is $CORDON_PORT (default: a free one). RUN_ARGS go to
+# paper: ugv:19..37,uav:2). PORT is $CORDON_PORT (default: a free one).
+# More hosts: CORDON_HOSTS=N (default 2) makes hosts 2..N, each in a mount namespace of
+# its own, joining through a gateway and port of its own (host 1 gets one --listen /
+# --remote pair per joining host); CORDON_REMOTE is then N-1 sets separated by ';', by
+# default the upper half of the UGVs cut into N-1 ranges, the last UAV on host N. RUN_ARGS go to
 # host 1's `cordon run` (e.g. --set run.max_time=200). Binaries from $CORDON_BIN
 # (default target/release beside this script; not under /tmp: host 2 cannot see it).
 # Security (docs/hosts.md "Security"): CORDON_TLS=1 makes a throwaway CA and a
@@ -39,10 +43,33 @@ layout=$("$bin/cordon" check "$scenario" "${seed_args[@]}" --json)
 field() { sed -n "s/.*\"$1\":\([0-9]*\).*/\1/p" <<<"$layout"; }
 n_ugv=$(field ugv_count)
 n_uav=$(field uav_count)
-remote=${CORDON_REMOTE:-ugv:$((n_ugv / 2))..$((n_ugv - 1)),uav:$((n_uav - 1))}
-if [ -z "${CORDON_PORT:-}" ]; then
-  CORDON_PORT=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+hosts=${CORDON_HOSTS:-2}
+case $hosts in '' | *[!0-9]*) echo "error: CORDON_HOSTS=$hosts: a number of hosts, 2 or more" >&2; exit 2 ;; esac
+[ "$hosts" -ge 2 ] || { echo "error: CORDON_HOSTS=$hosts: 2 or more" >&2; exit 2; }
+joiners=$((hosts - 1))
+remotes=()
+if [ -n "${CORDON_REMOTE:-}" ]; then
+  IFS=';' read -r -a remotes <<<"$CORDON_REMOTE"
+else
+  lo=$((n_ugv / 2))
+  span=$((n_ugv - lo))
+  [ "$span" -ge "$joiners" ] || { echo "error: $joiners joining hosts but only $span UGVs to give them" >&2; exit 2; }
+  for i in $(seq 0 $((joiners - 1))); do
+    a=$((lo + i * span / joiners))
+    b=$((lo + (i + 1) * span / joiners - 1))
+    set_i="ugv:$a..$b"
+    [ "$i" = $((joiners - 1)) ] && set_i="$set_i,uav:$((n_uav - 1))"
+    remotes+=("$set_i")
+  done
 fi
+[ "${#remotes[@]}" = "$joiners" ] ||
+  { echo "error: CORDON_REMOTE has ${#remotes[@]} sets for $joiners joining hosts (';' between them)" >&2; exit 2; }
+free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
+ports=("${CORDON_PORT:-$(free_port)}")
+while [ "${#ports[@]}" -lt "$joiners" ]; do
+  p=$(free_port)
+  case " ${ports[*]} " in *" $p "*) ;; *) ports+=("$p") ;; esac
+done
 proto=tcp
 listen_sec=()
 join_sec=()
@@ -73,7 +100,12 @@ if [ "${CORDON_AUTH:-0}" = 1 ]; then
   listen_sec+=(--auth-file "$secdir/users.txt")
   join_sec+=(--user host2 --password-file "$secdir/password.txt")
 fi
-ep="$proto/127.0.0.1:$CORDON_PORT"
+eps=()
+listen_args=()
+for i in $(seq 0 $((joiners - 1))); do
+  eps+=("$proto/127.0.0.1:${ports[$i]}")
+  listen_args+=(--listen "${eps[$i]}" --remote "${remotes[$i]}")
+done
 
 pids=()
 cleanup() {
@@ -83,26 +115,30 @@ cleanup() {
 }
 trap cleanup EXIT INT TERM
 
-"$bin/cordon" run "$scenario" "${seed_args[@]}" --out "$out" --listen "$ep" --remote "$remote" \
-  "${listen_sec[@]}" "$@" &
+"$bin/cordon" run "$scenario" "${seed_args[@]}" --out "$out" "${listen_args[@]}" "${listen_sec[@]}" "$@" &
 pids+=($!)
 host1=$!
 
-# host 2: private /dev/shm and /tmp, then the join; what is left there is listed
-unshare --mount --propagation private -- sh -c '
-  mount -t tmpfs -o mode=1777 tmpfs /dev/shm && mount -t tmpfs -o mode=1777 tmpfs /tmp || exit 2
-  b=$1 e=$2 r=$3; shift 3
-  "$b/cordon" join "$e" --agents "$r" --timeout-s 30 "$@"; rc=$?
-  left=$(find /dev/shm /tmp -mindepth 1 ! -type d)
-  if [ -n "$left" ]; then echo "host 2: left behind: $left" >&2; else echo "host 2: nothing left" >&2; fi
-  exit $rc' host2 "$bin" "$ep" "$remote" "${join_sec[@]}" &
-pids+=($!)
-host2=$!
+# hosts 2..N: private /dev/shm and /tmp each, then the join; what is left there is listed
+joined=()
+for i in $(seq 0 $((joiners - 1))); do
+  unshare --mount --propagation private -- sh -c '
+    mount -t tmpfs -o mode=1777 tmpfs /dev/shm && mount -t tmpfs -o mode=1777 tmpfs /tmp || exit 2
+    h=$1 b=$2 e=$3 r=$4; shift 4
+    "$b/cordon" join "$e" --agents "$r" --timeout-s 30 "$@"; rc=$?
+    left=$(find /dev/shm /tmp -mindepth 1 ! -type d)
+    if [ -n "$left" ]; then echo "host $h: left behind: $left" >&2; else echo "host $h: nothing left" >&2; fi
+    exit $rc' "host$((i + 2))" "$((i + 2))" "$bin" "${eps[$i]}" "${remotes[$i]}" "${join_sec[@]}" &
+  pids+=($!)
+  joined+=($!)
+done
 
 rc=0
 wait "$host1" || rc=$?
-rc2=0
-wait "$host2" || rc2=$?
+for i in "${!joined[@]}"; do
+  rci=0
+  wait "${joined[$i]}" || rci=$?
+  [ "$rci" = 0 ] || echo "two-hosts: host $((i + 2)) ended with exit code $rci" >&2
+done
 pids=()
-[ "$rc2" = 0 ] || echo "two-hosts: host 2 ended with exit code $rc2" >&2
 exit "$rc"

@@ -1,4 +1,4 @@
-//! One run over two hosts (docs/hosts.md): `scripts/two-hosts.sh` makes two hosts on
+//! One run over two hosts, and over three (docs/hosts.md): `scripts/two-hosts.sh` makes two hosts on
 //! this machine that share nothing but a Zenoh TCP session on 127.0.0.1 (the second
 //! in its own mount namespace with private /dev/shm and /tmp). The run must equal the
 //! single-host run byte for byte and leave no process and no file on either host; a
@@ -80,6 +80,11 @@ fn two_hosts(dir: &Path, run_id: &str, port: u16, env: &[(&str, &str)]) -> Child
 /// Watches the processes under `script` until 41 agents and 2 gateways run (or 20 s);
 /// returns every process seen and the most gateways seen at once.
 fn watch_until_up(script: u32, seen: &mut Vec<u32>) -> usize {
+    watch_until_up_with(script, seen, 2)
+}
+
+/// As [`watch_until_up`], until `want` gateways run.
+fn watch_until_up_with(script: u32, seen: &mut Vec<u32>, want: usize) -> usize {
     let mut gateways = 0;
     let start = Instant::now();
     while start.elapsed() < Duration::from_secs(20) {
@@ -91,7 +96,7 @@ fn watch_until_up(script: u32, seen: &mut Vec<u32>) -> usize {
         let ps = processes();
         gateways = gateways.max(ps.iter().filter(|p| seen.contains(&p.pid) && p.comm == "cordon-gateway").count());
         let agents = ps.iter().filter(|p| seen.contains(&p.pid) && p.comm == "cordon-agent").count();
-        if agents == 41 && gateways == 2 {
+        if agents == 41 && gateways == want {
             break;
         }
         std::thread::sleep(Duration::from_millis(20));
@@ -101,11 +106,27 @@ fn watch_until_up(script: u32, seen: &mut Vec<u32>) -> usize {
 
 /// A two-host run: equal to one host byte for byte, nothing left on either host.
 fn assert_equal_and_clean(child: Child, dir: &Path, run_id: &str, seen: &[u32], gateways: usize) -> String {
+    assert_equal_and_clean_on(child, dir, run_id, seen, gateways, 2)
+}
+
+/// As [`assert_equal_and_clean`], over `hosts` hosts (a home and an away gateway for
+/// each joining host).
+fn assert_equal_and_clean_on(
+    child: Child,
+    dir: &Path,
+    run_id: &str,
+    seen: &[u32],
+    gateways: usize,
+    hosts: usize,
+) -> String {
     let out = child.wait_with_output().expect("wait");
     let err = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(out.status.success(), "two-hosts.sh failed: {err}");
-    assert_eq!(gateways, 2, "a gateway on each host: {err}");
-    assert!(err.contains("host 2: nothing left"), "host 2 left files: {err}");
+    assert_eq!(gateways, 2 * (hosts - 1), "a home and an away gateway for each joining host: {err}");
+    for h in 2..=hosts {
+        assert!(err.contains(&format!("host {h}: nothing left")), "host {h} left files: {err}");
+    }
+    assert!(!err.contains("Expired connection buffer"), "iceoryx2 discarded samples: {err}");
     same_bytes(one_host(), dir, &["agents.csv", "mission.csv"]);
     let alive: Vec<u32> = seen.iter().copied().filter(|&p| !gone(p)).collect();
     assert!(alive.is_empty(), "processes of the run survived it: {alive:?}");
@@ -129,6 +150,23 @@ fn two_hosts_equal_one_host_and_leave_nothing() {
     let mut seen = Vec::new();
     let gateways = watch_until_up(child.id(), &mut seen);
     assert_equal_and_clean(child, &two, &run_id, &seen, gateways);
+}
+
+#[test]
+fn three_hosts_equal_one_host_and_leave_nothing() {
+    if !is_root() {
+        eprintln!("skipped: unshare --mount needs root");
+        return;
+    }
+    let _g = serial();
+    one_host();
+    let three = tmpdir("hosts-three").join("run");
+    let run_id = format!("hosts3-{}", std::process::id());
+    // host 2: ugv:19..27, host 3: ugv:28..37 and uav:2 (the script's split for 3 hosts)
+    let child = two_hosts(&three, &run_id, free_port(), &[("CORDON_HOSTS", "3")]);
+    let mut seen = Vec::new();
+    let gateways = watch_until_up_with(child.id(), &mut seen, 4);
+    assert_equal_and_clean_on(child, &three, &run_id, &seen, gateways, 3);
 }
 
 #[test]
@@ -228,6 +266,41 @@ fn bad_split_arguments_are_refused_with_exit_2() {
         .expect("cordon run");
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(String::from_utf8_lossy(&out.stderr).contains("auction"));
+    // more hosts: one --remote per --listen, no agent on two hosts, no endpoint twice
+    for (args, names) in [
+        (
+            &["--listen", "tcp/127.0.0.1:1", "--remote", "ugv:30", "--listen", "tcp/127.0.0.1:2"][..],
+            "2 endpoints and 1",
+        ),
+        (
+            &[
+                "--listen",
+                "tcp/127.0.0.1:1",
+                "--remote",
+                "ugv:20..30",
+                "--listen",
+                "tcp/127.0.0.1:2",
+                "--remote",
+                "ugv:30..37",
+            ][..],
+            "ugv 30 is already on another host",
+        ),
+        (
+            &["--listen", "tcp/127.0.0.1:1", "--remote", "ugv:20", "--listen", "tcp/127.0.0.1:1", "--remote", "ugv:21"]
+                [..],
+            "given twice",
+        ),
+    ] {
+        let out = Command::new(bin("cordon"))
+            .args(["run", &paper().to_string_lossy()])
+            .args(args)
+            .current_dir(root())
+            .output()
+            .expect("cordon run");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(names), "{args:?}: {err}");
+    }
     let out = Command::new(bin("cordon")).args(["join", "udp/x", "--agents", "ugv:0"]).output().expect("join");
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
 }
@@ -239,13 +312,27 @@ fn cmdline_has(pid: u32, word: &str) -> bool {
 
 #[test]
 fn a_killed_gateway_makes_its_agents_lost_and_spares_take_their_points() {
+    killed_gateway(2, "ugv:30..37", "ugv:30..37", 51);
+}
+
+#[test]
+fn over_three_hosts_a_killed_gateway_loses_only_its_own_hosts_agents() {
+    // host 2 keeps ugv 20..29 going; host 3's gateway dies
+    killed_gateway(3, "ugv:20..29;ugv:30..37", "ugv:30..37", 51);
+}
+
+/// `hosts` hosts (CORDON_REMOTE `remote`), 48 UGVs (10 spares); once everyone runs, the
+/// away gateway of the host with `--agents killed` is SIGKILLed: exactly ugv 30..37 are
+/// lost, spares take their points, the mission goes on to its end, nothing is left on
+/// any host. `procs`: the agents of all hosts.
+fn killed_gateway(hosts: usize, remote: &str, killed: &str, procs: usize) {
     if !is_root() {
         eprintln!("skipped: unshare --mount needs root");
         return;
     }
     let _g = serial();
-    let dir = tmpdir("hosts-kill").join("run");
-    let run_id = format!("hosts-kill-{}", std::process::id());
+    let dir = tmpdir(&format!("hosts-kill{hosts}")).join("run");
+    let run_id = format!("hosts-kill{hosts}-{}", std::process::id());
     let bin_dir = bin("cordon").parent().expect("bin dir").to_path_buf();
     let child = Command::new("bash")
         .arg(root().join("scripts/two-hosts.sh"))
@@ -255,7 +342,8 @@ fn a_killed_gateway_makes_its_agents_lost_and_spares_take_their_points() {
         .args(["--", "--set", "ugv.count=48", "--set", "run.max_time=300", "--run-id", &run_id])
         .env("CORDON_BIN", &bin_dir)
         .env("CORDON_PORT", free_port().to_string())
-        .env("CORDON_REMOTE", "ugv:30..37")
+        .env("CORDON_HOSTS", hosts.to_string())
+        .env("CORDON_REMOTE", remote)
         .current_dir(root())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -268,15 +356,19 @@ fn a_killed_gateway_makes_its_agents_lost_and_spares_take_their_points() {
         seen.extend(descendants(script).into_iter().filter(|p| !seen.contains(p)).collect::<Vec<_>>());
         let ps = processes();
         let agents = ps.iter().filter(|p| seen.contains(&p.pid) && p.comm == "cordon-agent").count();
-        let away =
-            ps.iter().find(|p| seen.contains(&p.pid) && p.comm == "cordon-gateway" && cmdline_has(p.pid, "join"));
-        if let (51, Some(g)) = (agents, away) {
+        let away = ps.iter().find(|p| {
+            seen.contains(&p.pid)
+                && p.comm == "cordon-gateway"
+                && cmdline_has(p.pid, "join")
+                && cmdline_has(p.pid, killed)
+        });
+        if let (true, Some(g)) = (agents == procs, away) {
             break g.pid;
         }
         assert!(start.elapsed() < Duration::from_secs(30), "the run never came up");
         std::thread::sleep(Duration::from_millis(20));
     };
-    // well into the tick loop (the assignment is done), then the other host's gateway dies
+    // well into the tick loop (the assignment is done), then that host's gateway dies
     std::thread::sleep(Duration::from_secs(4));
     // SAFETY: signalling a process of this test's run, by pid.
     unsafe { libc::kill(away as i32, libc::SIGKILL) };
@@ -288,11 +380,16 @@ fn a_killed_gateway_makes_its_agents_lost_and_spares_take_their_points() {
     let lost: Vec<_> =
         faults.iter().filter(|f| f["what"].as_str().unwrap_or("").contains("died")).map(|f| f["who"].clone()).collect();
     assert_eq!(lost.len(), 8, "ugv 30..37 lost: {faults:?}");
+    assert!(lost.iter().all(|w| w.as_str().is_some_and(|w| ("ugv 30"..="ugv 37").contains(&w))), "{lost:?}");
     assert_eq!(s["fence_complete"], true, "spares took the points: {faults:?}");
     // the lost ones that held a guard point gave it to a spare (the others were spares)
     let reassigned = faults.iter().filter(|f| f["action"].as_str().unwrap_or("").contains("reassigned to ugv")).count();
     assert!(reassigned >= 1, "{faults:?}");
     assert_eq!(s["ticks"], 6000, "the mission went on to its end");
+    for h in 2..=hosts {
+        assert!(err.contains(&format!("host {h}: nothing left")), "host {h} left files: {err}");
+    }
+    assert!(!err.contains("Expired connection buffer"), "iceoryx2 discarded samples: {err}");
     let alive: Vec<u32> = seen.iter().copied().filter(|&p| !gone(p)).collect();
     assert!(alive.is_empty(), "processes of the run survived it: {alive:?}");
     assert!(leftovers(&run_id).is_empty(), "host 1 left files");

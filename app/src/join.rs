@@ -110,6 +110,12 @@ pub fn join(opts: &JoinOpts) -> Result<usize, JoinError> {
     if let Ok(run) = RunId::new(&run_id) {
         let _ = remove_run(&run);
     }
+    // the scenario the gateway wrote: a killed gateway cannot remove it itself
+    let ours = scenario.parent() == Some(std::env::temp_dir().as_path())
+        && scenario.file_name().is_some_and(|f| f.to_string_lossy().starts_with("cordon-join-"));
+    if ours {
+        let _ = std::fs::remove_file(&scenario);
+    }
     let status = result?;
     if stop_requested() {
         return Err(JoinError::Interrupted);

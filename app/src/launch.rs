@@ -36,9 +36,9 @@ pub struct LaunchOpts {
     /// Vehicles left to processes the user starts (`cordon run --external ugv:7`): not
     /// spawned; the world waits for them like for any agent (its ready timeout names them).
     pub external: Vec<AgentId>,
-    /// A run over two hosts: this host's gateway listens here, and these agents are
-    /// not started here (they join from the other host, `cordon join`).
-    pub listen: Option<Listen>,
+    /// A run over several hosts: per joining host, a gateway of this host listens on its
+    /// endpoint, and its agents are not started here (they join there, `cordon join`).
+    pub listen: Vec<Listen>,
 }
 
 /// `cordon run --listen EP --remote SET`.
@@ -108,9 +108,11 @@ pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, LaunchError> {
     let scenario = std::env::temp_dir().join(format!("cordon-{}.toml", opts.run_id));
     cordon_record::output::write_atomic(&scenario, model.scenario.to_toml().as_bytes())?;
     let _remove = RemoveOnDrop(scenario.clone());
-    // the home gateway's count of foreign samples, added to summary.json at the end
-    let gateway_report = std::env::temp_dir().join(format!("cordon-{}-gateway.txt", opts.run_id));
-    let _remove_report = RemoveOnDrop(gateway_report.clone());
+    // each home gateway's count of foreign samples, added to summary.json at the end
+    let gateway_reports: Vec<PathBuf> = (0..opts.listen.len())
+        .map(|i| std::env::temp_dir().join(format!("cordon-{}-gateway-{i}.txt", opts.run_id)))
+        .collect();
+    let _remove_reports: Vec<RemoveOnDrop> = gateway_reports.iter().cloned().map(RemoveOnDrop).collect();
     let run = RunId::new(&opts.run_id)?;
     let common = |c: &mut Command| {
         c.arg("--run-id")
@@ -136,20 +138,18 @@ pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, LaunchError> {
             name: "coordinator".into(),
             child: c.spawn().map_err(|e| spawn_err("the coordinator".into(), e))?,
         });
-        if let Some(l) = &opts.listen {
+        for (i, (l, report)) in opts.listen.iter().zip(&gateway_reports).enumerate() {
             let mut g = command(&opts.bin_dir, "cordon-gateway", Some(pgid));
             g.arg("home");
             common(&mut g);
             g.arg("--listen").arg(&l.endpoint).arg("--remote").arg(l.remote.to_string());
-            g.args(l.security.args()).arg("--report").arg(&gateway_report);
+            g.args(l.security.args()).arg("--report").arg(report);
             g.arg("--world-pid").arg(pgid.to_string());
-            procs.push(Proc {
-                name: "gateway".into(),
-                child: g.spawn().map_err(|e| spawn_err("the gateway".into(), e))?,
-            });
+            let name = if opts.listen.len() == 1 { "gateway".to_string() } else { format!("gateway {}", i + 1) };
+            procs.push(Proc { child: g.spawn().map_err(|e| spawn_err(format!("the {name}"), e))?, name });
         }
         for agent in model.fleet().iter() {
-            if opts.external.contains(&agent) || opts.listen.as_ref().is_some_and(|l| l.remote.contains(agent)) {
+            if opts.external.contains(&agent) || opts.listen.iter().any(|l| l.remote.contains(agent)) {
                 continue;
             }
             let mut a = command(&opts.bin_dir, "cordon-agent", Some(pgid));
@@ -185,8 +185,10 @@ pub fn launch(model: &Model, opts: &LaunchOpts) -> Result<usize, LaunchError> {
     stop_all(&mut procs, pgid, cordon_bus::deadlines::grace_for(opts.grace, n));
     let _ = remove_run(&run);
     let (status, deaths) = result?;
-    if opts.listen.is_some() && status.success() {
-        crate::foreign::add_to_summary(&gateway_report, &opts.out, model.scenario.run.dt)?;
+    if status.success() {
+        for report in &gateway_reports {
+            crate::foreign::add_to_summary(report, &opts.out, model.scenario.run.dt)?;
+        }
     }
     if stop_requested() {
         return Err(LaunchError::Interrupted);

@@ -87,7 +87,7 @@ pub fn run(path: &Path, seed: u64, set: &[String]) -> Result<PaperReport, BenchE
     for strategy in [WakeStrategy::Futex, WakeStrategy::Events] {
         let out = PathBuf::from("runs/bench").join(format!("paper-{strategy}"));
         let opts = launch::LaunchOpts {
-            listen: None,
+            listen: Vec::new(),
             bin_dir: bin_dir.clone(),
             out: out.clone(),
             run_id: launch::default_run_id(&m),

@@ -412,7 +412,7 @@ fn procs_row(cfg: &ScaleConfig, m: Model) -> Result<ScaleRow, String> {
     let out = parent.join(&name);
     let me = std::process::id();
     let opts = launch::LaunchOpts {
-        listen: None,
+        listen: Vec::new(),
         bin_dir,
         out: out.clone(),
         run_id: format!("scale{vehicles}-{me}"),

@@ -52,7 +52,26 @@ pub fn bus_config(run: &RunId) -> Result<Config, BusError> {
 /// Creates the node of `role` in the run's domain, with iceoryx2's signal handling
 /// disabled (the node never swallows SIGINT/SIGTERM on our behalf).
 pub(crate) fn create_node(run: &RunId, role: Role) -> Result<Node<ipc::Service>, BusError> {
-    let config = bus_config(run)?;
+    create_node_with(run, role, bus_config(run)?)
+}
+
+/// As [`create_node`], with room for `publishers` publishers leaving a subscriber at
+/// once with samples unread (`subscriber_expired_connection_buffer`; the run's default
+/// is [`crate::limits::EXPIRED_CONNECTION_BUFFER`]). Past it, iceoryx2 discards them
+/// and prints a page-long warning for each: the away gateway's lifecycle watch saw every
+/// local agent's `exiting` go at the end of a run.
+pub(crate) fn create_node_for_publishers(
+    run: &RunId,
+    role: Role,
+    publishers: usize,
+) -> Result<Node<ipc::Service>, BusError> {
+    let mut config = bus_config(run)?;
+    let c = &mut config.defaults.publish_subscribe.subscriber_expired_connection_buffer;
+    *c = (*c).max(publishers);
+    create_node_with(run, role, config)
+}
+
+fn create_node_with(run: &RunId, role: Role, config: Config) -> Result<Node<ipc::Service>, BusError> {
     let name = node_name(run, role);
     let node_name = NodeName::new(&name).map_err(|e| BusError::iox(format!("node name {name:?}"), e))?;
     NodeBuilder::new()

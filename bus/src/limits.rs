@@ -46,6 +46,10 @@ pub const MAX_AGENTS: u32 = 8192;
 /// a time; a sample beyond this buffer is dropped with a warning. Must be at least
 /// every service's `subscriber_max_borrowed_samples`.
 pub const EXPIRED_CONNECTION_BUFFER: usize = 8;
+/// The world's subscribers: room for this many publishers leaving at once with samples
+/// unread (a killed gateway takes every stand-in of its host's agents; past it iceoryx2
+/// discards them and prints a page-long warning each). One process, so it may cost more.
+pub const WORLD_EXPIRED_CONNECTION_BUFFER: usize = 64;
 
 /// Spare publishers / subscribers / listeners / notifiers / nodes per service.
 pub const EXTRA_PORTS: usize = 4;

@@ -9,7 +9,7 @@ use iceoryx2::prelude::ipc;
 
 use cordon_core::frame::{Frame, Globals, Goals};
 
-use crate::domain::create_node;
+use crate::domain::create_node_for_publishers;
 use crate::dropped::{Dropped, Why};
 use crate::error::BusError;
 use crate::futex::{TickPage, Woke, NO_LEADER};
@@ -108,7 +108,9 @@ impl WorldPort {
     /// Creates the world's node and ports. Until the first `collect`, every agent and
     /// the globals are expected (the futex target of frame 0).
     pub fn new(spec: &BusSpec) -> Result<Self, BusError> {
-        let node = create_node(&spec.run, Role::World)?;
+        // a killed gateway takes all its stand-in publishers at once (docs/hosts.md)
+        let leaving = (spec.n_agents() as usize + 2).min(crate::limits::WORLD_EXPIRED_CONNECTION_BUFFER);
+        let node = create_node_for_publishers(&spec.run, Role::World, leaving)?;
         let wake = match spec.strategy {
             WakeStrategy::Events => Wake::Events {
                 frame: services::notifier(&node, spec, Topic::FrameEvent, EVENT_FRAME)?,

@@ -59,15 +59,16 @@ pub struct RunArgs {
     /// Override a scenario key: section.key=value (TOML value syntax). Repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
-    /// A run over two hosts: this host's gateway listens on this endpoint only
-    /// (tcp/IP:PORT); the agents of --remote join from the other host with `cordon join`
-    /// (docs/hosts.md).
+    /// A run over several hosts: a gateway of this host listens on this endpoint only
+    /// (tcp/IP:PORT); the agents of the matching --remote join from another host with
+    /// `cordon join` (docs/hosts.md). Repeatable: one gateway, endpoint and joining host
+    /// for each --listen / --remote pair, in order.
     #[arg(long, value_name = "ENDPOINT", requires = "remote")]
-    pub listen: Option<String>,
-    /// With --listen: the agents that run on the other host (ugv:20..37,uav:2; ranges
-    /// inclusive); this host does not start them.
+    pub listen: Vec<String>,
+    /// With --listen: the agents that run on that endpoint's host (ugv:20..37,uav:2;
+    /// ranges inclusive); this host does not start them. One per --listen.
     #[arg(long, value_name = "AGENTS", requires = "listen")]
-    pub remote: Option<String>,
+    pub remote: Vec<String>,
     /// With --listen: TLS (a tls/ endpoint) and user/password authentication of the
     /// joining host (docs/hosts.md "Security").
     #[command(flatten)]
@@ -83,7 +84,7 @@ pub fn run(a: &RunArgs) -> Result<(), Exit> {
     if a.inproc && !a.external.is_empty() {
         return Err(Exit::Input("--external: only without --inproc (a vehicle of a multi-process run)".into()));
     }
-    if a.inproc && a.listen.is_some() {
+    if a.inproc && !a.listen.is_empty() {
         return Err(Exit::Input("--listen: not with --inproc (a run over two hosts is multi-process)".into()));
     }
     let clock = a.clock.clock().map_err(Exit::Input)?;
@@ -203,26 +204,32 @@ pub fn run_multiprocess(model: &Model, dir: &Path, a: &RunArgs) -> Result<(), Ex
         .ok()
         .and_then(|p| p.parent().map(Path::to_path_buf))
         .ok_or_else(|| Exit::Run("cannot locate the cordon binaries".into()))?;
-    let listen = match (&a.listen, &a.remote) {
-        (Some(endpoint), Some(remote)) => {
-            let t = cordon_bus::relay::parse_endpoint(endpoint).map_err(|e| Exit::Input(format!("--listen {e}")))?;
-            a.listen_security.check(t, "--listen", endpoint).map_err(Exit::Input)?;
-            Some(launch::Listen {
-                endpoint: endpoint.clone(),
-                remote: cordon_bus::relay::AgentSet::parse(remote, &model.fleet())
-                    .map_err(|e| Exit::Input(format!("--remote {e}")))?,
-                security: a.listen_security.clone(),
-            })
+    if a.listen.len() != a.remote.len() {
+        return Err(Exit::Input(format!(
+            "--listen / --remote: {} endpoints and {} agent sets; give one --remote for each --listen",
+            a.listen.len(),
+            a.remote.len()
+        )));
+    }
+    if a.listen.is_empty() && !a.listen_security.args().is_empty() {
+        return Err(Exit::Input("--tls-cert, --tls-key, --auth-file: only with --listen".into()));
+    }
+    let mut listen: Vec<launch::Listen> = Vec::new();
+    for (endpoint, remote) in a.listen.iter().zip(&a.remote) {
+        let t = cordon_bus::relay::parse_endpoint(endpoint).map_err(|e| Exit::Input(format!("--listen {e}")))?;
+        a.listen_security.check(t, "--listen", endpoint).map_err(Exit::Input)?;
+        if listen.iter().any(|l| l.endpoint == *endpoint) {
+            return Err(Exit::Input(format!("--listen {endpoint}: given twice (one endpoint per joining host)")));
         }
-        _ if !a.listen_security.args().is_empty() => {
-            return Err(Exit::Input("--tls-cert, --tls-key, --auth-file: only with --listen".into()))
+        let set = cordon_bus::relay::AgentSet::parse(remote, &model.fleet())
+            .map_err(|e| Exit::Input(format!("--remote {e}")))?;
+        if let Some(twice) = set.agents().iter().find(|&&x| listen.iter().any(|l| l.remote.contains(x))) {
+            return Err(Exit::Input(format!("--remote {remote}: {twice} is already on another host's --remote")));
         }
-        _ => None,
-    };
+        listen.push(launch::Listen { endpoint: endpoint.clone(), remote: set, security: a.listen_security.clone() });
+    }
     let auction = model.scenario.ugv.assignment == cordon_core::scenario::AssignmentKind::Auction;
-    if auction
-        && listen.as_ref().is_some_and(|l| l.remote.agents().iter().any(|a| a.kind == cordon_core::frame::Kind::Ugv))
-    {
+    if auction && listen.iter().any(|l| l.remote.agents().iter().any(|a| a.kind == cordon_core::frame::Kind::Ugv)) {
         return Err(Exit::Input(
             "--remote: ugv.assignment = \"auction\" runs among the UGV agents themselves and is not relayed between \
              hosts; keep every UGV on this host or use another assignment"

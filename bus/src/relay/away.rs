@@ -24,7 +24,7 @@ use iceoryx2::prelude::ipc;
 
 use super::codec::{self, CodecError, Decoded};
 use super::split::AgentSet;
-use crate::domain::create_node;
+use crate::domain::{create_node, create_node_for_publishers};
 use crate::dropped::{Dropped, Why};
 use crate::error::BusError;
 use crate::futex::{TickPage, NO_LEADER};
@@ -287,7 +287,8 @@ const FULL_EVERY: Duration = Duration::from_millis(500);
 impl AwayReader {
     /// Opens the control shards and the lifecycle (node `cordon/RUN/gateway/2`).
     pub fn new(spec: &BusSpec, local: &AgentSet) -> Result<Self, BusError> {
-        let node = create_node(&spec.run, Role::Gateway(2))?;
+        // every local agent may leave with its `exiting` unread: room for all of them
+        let node = create_node_for_publishers(&spec.run, Role::Gateway(2), local.agents().len() + 2)?;
         let inbox = match spec.strategy {
             WakeStrategy::Futex => Inbox::Futex(spec.open_tick_page()?),
             WakeStrategy::Events => Inbox::Events(services::listener(&node, spec, Topic::WorldEvent)?),
