@@ -491,3 +491,59 @@ fn a_wrong_password_is_refused_within_5_s_naming_the_endpoint() {
     assert!(err.contains(&ep), "the message names the endpoint: {err}");
     assert!(err.contains("authentication failed"), "{err}");
 }
+
+#[test]
+fn each_hosts_share_started_by_hand_with_launch_sh_equals_one_host() {
+    if !is_root() {
+        eprintln!("skipped: unshare --mount needs root");
+        return;
+    }
+    let _g = serial();
+    let one = tmpdir("hosts-hand-one");
+    let out = Command::new(bin("cordon"))
+        .args(["run", &paper().to_string_lossy(), "--inproc", "--seed", SEED, "--force", "--out"])
+        .arg(&one)
+        .current_dir(root())
+        .output()
+        .expect("cordon run --inproc");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let two = tmpdir("hosts-hand").join("run");
+    let bin_dir = bin("cordon").parent().expect("bin dir").to_path_buf();
+    let ep = format!("tcp/127.0.0.1:{}", free_port());
+    let remote = "ugv:19..37,uav:2";
+    let host1 = Command::new("bash")
+        .arg(root().join("scripts/launch.sh"))
+        .arg(paper())
+        .arg(SEED)
+        .env("CORDON_BIN", &bin_dir)
+        .env("CORDON_OUT", &two)
+        .env("CORDON_LISTEN", &ep)
+        .env("CORDON_REMOTE", remote)
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("launch.sh, host 1");
+    // host 2: private /dev/shm and /tmp, its share by hand; what is left there is listed
+    let script = r#"mount -t tmpfs -o mode=1777 tmpfs /dev/shm && mount -t tmpfs -o mode=1777 tmpfs /tmp || exit 2
+        bash "$1" --join "$2" "$3"; rc=$?
+        left=$(find /dev/shm /tmp -mindepth 1 ! -type d)
+        [ -z "$left" ] || { echo "host 2 left: $left" >&2; exit 3; }
+        exit $rc"#;
+    let host2 = Command::new("unshare")
+        .args(["--mount", "--propagation", "private", "--", "sh", "-c", script, "host2"])
+        .arg(root().join("scripts/launch.sh"))
+        .arg(&ep)
+        .arg(remote)
+        .env("CORDON_BIN", &bin_dir)
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("launch.sh --join, host 2");
+    let (o1, o2) = (host1.wait_with_output().expect("host 1"), host2.wait_with_output().expect("host 2"));
+    assert!(o1.status.success(), "host 1: {}", String::from_utf8_lossy(&o1.stderr));
+    assert!(o2.status.success(), "host 2: {}", String::from_utf8_lossy(&o2.stderr));
+    assert!(String::from_utf8_lossy(&o2.stdout).contains("gateway and 20 agents done"));
+    same_bytes(&one, &two, &["agents.csv", "mission.csv"]);
+}
