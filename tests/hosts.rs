@@ -137,36 +137,31 @@ fn assert_equal_and_clean_on(
 
 #[test]
 fn two_hosts_equal_one_host_and_leave_nothing() {
-    if !is_root() {
-        eprintln!("skipped: unshare --mount needs root");
-        return;
-    }
-    let _g = serial();
-    one_host();
-    let two = tmpdir("hosts-two").join("run");
-    let run_id = format!("hosts-{}", std::process::id());
-    let child = two_hosts(&two, &run_id, free_port(), &[]);
-    // every process of both hosts, seen while the run goes
-    let mut seen = Vec::new();
-    let gateways = watch_until_up(child.id(), &mut seen);
-    assert_equal_and_clean(child, &two, &run_id, &seen, gateways);
+    hosts_equal_one_host(2);
 }
 
 #[test]
 fn three_hosts_equal_one_host_and_leave_nothing() {
+    // host 2: ugv:19..27, host 3: ugv:28..37 and uav:2 (the script's split for 3 hosts)
+    hosts_equal_one_host(3);
+}
+
+/// `scripts/two-hosts.sh` with CORDON_HOSTS=`hosts`: the single-host bytes, a home and an
+/// away gateway per joining host, nothing left on any host.
+fn hosts_equal_one_host(hosts: usize) {
     if !is_root() {
         eprintln!("skipped: unshare --mount needs root");
         return;
     }
     let _g = serial();
     one_host();
-    let three = tmpdir("hosts-three").join("run");
-    let run_id = format!("hosts3-{}", std::process::id());
-    // host 2: ugv:19..27, host 3: ugv:28..37 and uav:2 (the script's split for 3 hosts)
-    let child = two_hosts(&three, &run_id, free_port(), &[("CORDON_HOSTS", "3")]);
+    let dir = tmpdir(&format!("hosts-{hosts}")).join("run");
+    let run_id = format!("hosts{hosts}-{}", std::process::id());
+    let child = two_hosts(&dir, &run_id, free_port(), &[("CORDON_HOSTS", &hosts.to_string())]);
+    // every process of every host, seen while the run goes
     let mut seen = Vec::new();
-    let gateways = watch_until_up_with(child.id(), &mut seen, 4);
-    assert_equal_and_clean_on(child, &three, &run_id, &seen, gateways, 3);
+    let gateways = watch_until_up_with(child.id(), &mut seen, 2 * (hosts - 1));
+    assert_equal_and_clean_on(child, &dir, &run_id, &seen, gateways, hosts);
 }
 
 #[test]
