@@ -137,16 +137,6 @@ pub fn run(c: &HostsConfig) -> Result<HostsReport, BenchError> {
     Ok(HostsReport { rounds, remote, security, hops })
 }
 
-/// The `q` quantile (nearest rank), NaN of nothing.
-fn quantile(v: &[f64], q: f64) -> f64 {
-    let mut v = v.to_vec();
-    v.sort_by(f64::total_cmp);
-    match v.len() {
-        0 => f64::NAN,
-        n => v[((q * n as f64).ceil() as usize).clamp(1, n) - 1],
-    }
-}
-
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     match v.len() {
@@ -182,7 +172,10 @@ impl HostsReport {
              one machine's CLOCK_MONOTONIC):\n\n| hop | p50 us | p99 us | ticks |\n| --- | --- | --- | --- |\n",
         );
         for (h, v) in crate::hops::HOPS.iter().zip(&self.hops) {
-            let (p50, p99) = (quantile(v, 0.5), quantile(v, 0.99));
+            let mut v = v.clone();
+            v.sort_by(f64::total_cmp);
+            let q = |q| crate::scale::quantile(&v, q).unwrap_or(f64::NAN);
+            let (p50, p99) = (q(0.5), q(0.99));
             s.push_str(&format!("| {} | {p50:.0} | {p99:.0} | {} |\n", h.name, v.len()));
         }
         s

@@ -266,7 +266,7 @@ fn inproc_row(cfg: &ScaleConfig, k: usize) -> Result<ScaleRow, String> {
 }
 
 /// The `q` quantile (nearest rank) of ascending `v`.
-fn quantile(v: &[f64], q: f64) -> Option<f64> {
+pub(crate) fn quantile(v: &[f64], q: f64) -> Option<f64> {
     if v.is_empty() {
         return None;
     }
