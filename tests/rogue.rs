@@ -144,7 +144,7 @@ fn rogue_globals_are_dropped_by_the_world_and_every_agent() {
 
 #[test]
 fn rogue_controls_are_rejected_by_the_world() {
-    let s = run_with_rogues("control", &["unregistered", "bad-id", "nan"]);
+    let s = run_with_rogues("control", &["unregistered", "bad-id", "nan", "claim"]);
     // a well-addressed control from the wrong publisher is rejected (counted there);
     // one for an id outside the fleet cannot be addressed at all: dropped as malformed
     assert!(s["rejected_controls"].as_u64().unwrap_or(0) > 0, "{s}");

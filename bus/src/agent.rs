@@ -15,7 +15,7 @@ use crate::error::BusError;
 use crate::frame::{FrameMsg, FrameReader, FrameView};
 use crate::futex::TickPage;
 use crate::goals::GoalsReader;
-use crate::lifecycle::Announcer;
+use crate::lifecycle::AgentAnnouncer;
 use crate::limits::EVENT_CONTROL;
 use crate::messages::MessagesReader;
 use crate::names::{Role, Topic};
@@ -23,7 +23,7 @@ use crate::roster::RosterReader;
 use crate::services::{self, ControlPublisher, GlobalsSubscriber};
 use crate::spec::{BusSpec, WakeStrategy};
 use crate::wait::bounded;
-use crate::wire::{lifecycle_kind, Control as WireControl, STATE_READY};
+use crate::wire::{Control as WireControl, STATE_READY};
 
 /// One per port, created once and never moved in a hot path: its size does not matter.
 #[allow(clippy::large_enum_variant)]
@@ -91,7 +91,8 @@ pub struct AgentPort {
     messages: Option<MessagesReader>,
     control: ControlPublisher,
     wake: Wake,
-    announcer: Announcer,
+    /// Its `ready` / `exiting`, sent on `control` (`crate::lifecycle`).
+    announcer: AgentAnnouncer,
     dropped: Dropped,
     node: Node<ipc::Service>,
 }
@@ -126,8 +127,7 @@ impl AgentPort {
             }
         };
         let control = services::control_publisher(&node, spec, spec.shape.fleet.number(agent))?;
-        let mut announcer = Announcer::new(&node, spec, id, lifecycle_kind(agent.kind))?;
-        announcer.register([control.id().value(), 0]);
+        let announcer = AgentAnnouncer::new(id);
         Ok(AgentPort {
             frames: FrameReader::new(services::frame_subscriber(&node, spec)?),
             roster: RosterReader::default(),
@@ -170,7 +170,7 @@ impl AgentPort {
 
     /// Announces the agent as ready. Call after setup, before the first `wait_frame`.
     pub fn announce_ready(&mut self) -> Result<(), BusError> {
-        self.announcer.announce(STATE_READY)
+        self.announcer.announce(&self.control, STATE_READY, self.dropped.total())
     }
 
     /// Waits for the newest frame with tick > `after_tick` (any frame if `None`),
@@ -180,9 +180,10 @@ impl AgentPort {
     /// (one wake-up a tick instead of two) made the tick slower, at 43 and at 1,018
     /// processes (docs/benchmarks.md, "Scale").
     pub fn wait_frame(&mut self, after_tick: Option<u64>, deadline: Instant) -> Result<FrameMsg<FrameView>, BusError> {
-        let AgentPort { wake, frames, roster, announcer, dropped, spec, node, id, .. } = self;
+        let AgentPort { wake, frames, roster, announcer, control, dropped, spec, node, id, .. } = self;
         let (id, wake) = (*id, &*wake);
         let on_core = Cell::new(false);
+        let taken = Cell::new(false);
         let r = bounded(
             "frame",
             deadline,
@@ -190,6 +191,7 @@ impl AgentPort {
             || wake.token(id, &on_core, TickPage::frame_seq),
             || {
                 let world = roster.poll(node, spec)?.map(|r| r.frame);
+                taken.set(world.is_some());
                 frames.drain(world, &spec.shape, dropped)?;
                 Ok(frames.take_view(after_tick, &spec.shape, dropped))
             },
@@ -205,7 +207,7 @@ impl AgentPort {
                         frames.timed_wait(|_| {}, slice).map_err(|e| BusError::iox("wait on frame.ev", e))?;
                     }
                 }
-                announcer.housekeep();
+                announcer.housekeep(control, taken.get());
                 Ok(())
             },
         );
@@ -220,12 +222,13 @@ impl AgentPort {
     /// agent fell behind), [`BusError::Stopped`] on the stop frame, and
     /// [`BusError::Timeout`] after `deadline`.
     pub fn wait_globals(&mut self, tick: u64, deadline: Instant) -> Result<Globals, BusError> {
-        let AgentPort { wake, frames, roster, globals, ahead, announcer, dropped, spec, node, id, .. } = self;
+        let AgentPort { wake, frames, roster, globals, ahead, announcer, control, dropped, spec, node, id, .. } = self;
         let (id, wake) = (*id, &*wake);
         let Some(globals) = globals.as_ref() else {
             return Err(BusError::InvalidSize { what: "globals", detail: "this agent's port reads no globals".into() });
         };
         let on_core = Cell::new(false);
+        let taken = Cell::new(false);
         let r = bounded(
             "globals",
             deadline,
@@ -233,6 +236,7 @@ impl AgentPort {
             || wake.token(id, &on_core, TickPage::globals_seq),
             || {
                 let reg = roster.poll(node, spec)?;
+                taken.set(reg.is_some());
                 let mut found = None;
                 // what an earlier wait received ahead of its tick
                 match ahead.take() {
@@ -287,7 +291,7 @@ impl AgentPort {
                         globals.timed_wait(|_| {}, slice).map_err(|e| BusError::iox("wait on globals.ev", e))?;
                     }
                 }
-                announcer.housekeep();
+                announcer.housekeep(control, taken.get());
                 Ok(())
             },
         );
@@ -345,12 +349,20 @@ impl AgentPort {
     /// Waits (polling every millisecond; meant for start-up) until a goal set of
     /// generation >= `min_generation` arrived.
     pub fn wait_goals(&mut self, min_generation: u32, deadline: Instant) -> Result<&Goals, BusError> {
-        let AgentPort { goals, roster, announcer, dropped, spec, node, .. } = self;
+        let AgentPort { goals, roster, announcer, control, dropped, spec, node, .. } = self;
         let goals = goals.as_mut().ok_or_else(Self::no_goals)?;
         goals.wait(min_generation, deadline, |g| {
-            announcer.housekeep();
-            let from = roster.poll(node, spec)?.map(|r| r.goals);
+            let reg = roster.poll(node, spec)?;
+            announcer.housekeep(control, reg.is_some());
+            let from = reg.map(|r| r.goals);
             g.drain(from, &spec.shape, dropped)
         })
+    }
+}
+
+impl Drop for AgentPort {
+    /// Announces `exiting` (if `ready` went out): the world and a gateway see it leave.
+    fn drop(&mut self) {
+        self.announcer.leave(&self.control, self.dropped.total());
     }
 }

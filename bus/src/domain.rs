@@ -58,7 +58,7 @@ pub(crate) fn create_node(run: &RunId, role: Role) -> Result<Node<ipc::Service>,
 /// As [`create_node`], with room for `publishers` publishers leaving a subscriber at
 /// once with samples unread (`subscriber_expired_connection_buffer`; the run's default
 /// is [`crate::limits::EXPIRED_CONNECTION_BUFFER`]). Past it, iceoryx2 discards them
-/// and prints a page-long warning for each: the away gateway's lifecycle watch saw every
+/// and prints a page-long warning for each: the away gateway's control subscribers saw every
 /// local agent's `exiting` go at the end of a run.
 pub(crate) fn create_node_for_publishers(
     run: &RunId,

@@ -3,7 +3,8 @@
 //! * [`wire`]: the `#[repr(C)]` payloads; [`names`]: run id, service / node /
 //!   file names; [`limits`]: every iceoryx2 limit derived from `(n_ugv, n_uav)`.
 //! * Role ports for the lockstep tick protocol: [`WorldPort`],
-//!   [`CoordinatorPort`], [`AgentPort`], plus [`LifecycleWatch`] for a launcher;
+//!   [`CoordinatorPort`], [`AgentPort`], plus [`LifecycleWatch`] (the world's and the
+//!   coordinator's announcements) for a launcher;
 //!   [`AuctionPort`] for the UGV agents' auction assignment (`auction.rs`).
 //! * Two wake-up strategies behind [`WakeStrategy`] (`Events`, `Futex`).
 //! * Dead nodes and cleanup: [`cleanup_dead_nodes`], [`remove_run`],

@@ -27,8 +27,9 @@
 //!   that fell behind loses the *oldest* sample, which is the right thing in a
 //!   lockstep (nobody wants a stale frame).
 //! * History is only used where a subscriber may legitimately appear after the
-//!   only publication: goals (published once, history 1) and lifecycle (ready +
-//!   exiting, history 2). iceoryx2 delivers history when the *publisher* updates
+//!   only publication: goals (published once, history 1) and lifecycle (the world's
+//!   and the coordinator's ready + exiting, history 2; agents announce on their
+//!   control service and repeat `ready` until the roster arrives, `crate::lifecycle`). iceoryx2 delivers history when the *publisher* updates
 //!   its connections (on `send` or `update_connections`), which the ports do in
 //!   every wait slice.
 
@@ -125,7 +126,7 @@ pub struct Limits {
     pub control: PubSubLimits,
     /// `goals`: 1 coordinator → N agents + world.
     pub goals: PubSubLimits,
-    /// `lifecycle`: every process → world / launcher.
+    /// `lifecycle`: world + coordinator → world / launcher (agents announce on `control`).
     pub lifecycle: PubSubLimits,
     /// `roster`: the world → coordinator + N agents, once (exactly one publisher).
     pub roster: PubSubLimits,
@@ -197,7 +198,7 @@ impl Limits {
             // Published once at start: late subscribers get it from the history.
             goals: PubSubLimits { history_size: 1, ..one_to_all(2, 1, n_ugv.max(1) as usize) },
             lifecycle: PubSubLimits {
-                max_publishers: n + 2 + extra,
+                max_publishers: 2 + extra,
                 max_subscribers: 1 + extra,
                 max_nodes: nodes,
                 // ready + exiting of each publisher survive until someone subscribes.
@@ -282,7 +283,7 @@ mod tests {
             assert!(l.frame.max_subscribers > n, "coordinator + N agents");
             assert!(l.globals.max_subscribers > n, "N agents + world");
             assert!(l.control.max_publishers >= n.min(crate::names::CONTROL_SHARD));
-            assert!(l.lifecycle.max_publishers >= procs);
+            assert!(l.lifecycle.max_publishers >= 2, "world + coordinator");
             assert!(l.goals.max_subscribers > n);
             assert!(l.frame_event.max_listeners > n);
             assert!(l.globals_event.max_listeners >= n);

@@ -49,11 +49,15 @@ pub fn alive(pid: u32) -> bool {
 }
 
 /// Open files the world or the coordinator of a run of `agents` agent processes may
-/// hold: iceoryx2 keeps a descriptor open for every shared-memory segment it maps, a few
-/// per connection (the world held 5,888 at 1,016 agents; at 4,144 agents it ran out of
-/// the default 20,000 and connections failed with "Unable to establish connection").
+/// hold: iceoryx2 keeps a descriptor open for every shared-memory segment it maps and
+/// every connection. The world holds about 3 per agent (its control subscriber's
+/// connection to the agent and the agent's data segment, the frame publisher's
+/// connection to the agent) plus ~80: 211 at the paper's 41 agents. It held 5 per agent
+/// while agents announced on `lifecycle` with a publisher of their own (294 at 41; at
+/// 4,144 agents it ran out of a limit of 20,000 and connections failed with "Unable to
+/// establish connection"); see `crate::lifecycle`.
 pub fn open_files_needed(agents: usize) -> u64 {
-    6 * agents as u64 + 512
+    4 * agents as u64 + 512
 }
 
 /// Raise this process's soft limit of open files (`RLIMIT_NOFILE`) to `need`, and the
@@ -176,6 +180,7 @@ mod tests {
         // more than the kernel allows any process (fs.nr_open): the hard limit stays
         let e = raise_open_files(u64::MAX / 2).unwrap_err();
         assert!(e.contains("ulimit -n"), "{e}");
-        assert!(open_files_needed(4144) > 20_000, "the measured need of 4,144 agents");
+        assert!(open_files_needed(41) > 211, "the world's measured 211 at the paper's size");
+        assert!(open_files_needed(4096) <= 20_000, "4,096 agents within a hard limit of 20,000");
     }
 }

@@ -120,7 +120,7 @@ mod tests {
             goal_generation,
             dropped
         });
-        doc_equals_rust!(Control { tick, id, dropped, value, msg, phase, column, heard, central });
+        doc_equals_rust!(Control { tick, id, dropped, value, msg, phase, column, heard, central, state, pid });
         doc_equals_rust!(GoalsHeader { generation, n });
         doc_equals_rust!(MessagesHeader { tick, n, _pad });
         doc_equals_rust!(Lifecycle { id, kind, pid, state, publishers });

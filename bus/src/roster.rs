@@ -1,8 +1,9 @@
 //! Registration: which publisher may speak on which topic.
 //!
-//! * Agents register their control publisher, the coordinator its globals and goals
-//!   publishers, the world its frame publisher, in their ready announcement
-//!   (`Lifecycle::publishers`); the world reads them there.
+//! * An agent registers its control publisher by announcing ready through it (the
+//!   publisher of its `Control` with `state` ready, `crate::lifecycle`); the
+//!   coordinator its globals and goals publishers, the world its frame publisher, in
+//!   their ready announcement (`Lifecycle::publishers`). The world reads them there.
 //! * Everyone else learns the world's and the coordinator's from the [`Roster`] the
 //!   world publishes once before frame 0 on `roster`, a service only the world creates
 //!   and that allows exactly one publisher: no other process can publish on it.

@@ -132,7 +132,11 @@ pub struct Globals {
     pub dropped: u32,
 }
 
-/// The control an agent computed for one tick.
+/// The control an agent computed for one tick, or (`state` not 0) the agent's
+/// lifecycle announcement: an agent announces `ready` and `exiting` on its control
+/// service, and the publisher of its ready sample is its registration (see
+/// `crate::roster`). So the world holds no lifecycle connection per agent: three open
+/// files a vehicle, not five (docs/protocol.md, "Lifecycle").
 #[repr(C)]
 #[derive(ZeroCopySend, Debug, Clone, Copy, Default, PartialEq)]
 #[type_name("cordon_bus::Control")]
@@ -157,6 +161,11 @@ pub struct Control {
     pub heard: u32,
     /// Samples from the coordinator that reached it after the assignment, so far.
     pub central: u32,
+    /// 0: a control for `tick`. [`STATE_READY`] or [`STATE_EXITING`]: an announcement
+    /// (`tick`, `value`, `msg`, `phase`, `column`, `heard` and `central` mean nothing).
+    pub state: u32,
+    /// The announcing process's OS pid (announcements; 0 in a control).
+    pub pid: u32,
 }
 
 /// The words of "no message" on the wire.
@@ -531,7 +540,20 @@ impl Control {
             column,
             heard: a.heard,
             central: a.central,
+            state: 0,
+            pid: 0,
         }
+    }
+
+    /// Agent `id`'s announcement of `state` ([`STATE_READY`] or [`STATE_EXITING`]) from
+    /// process `pid`, with its count of dropped samples.
+    pub fn announcement(id: u32, pid: u32, state: u32, dropped: u32) -> Self {
+        Control { id, pid, state, dropped, msg: NO_MESSAGE, ..Default::default() }
+    }
+
+    /// True for an announcement, false for a control.
+    pub fn is_announcement(&self) -> bool {
+        self.state != 0
     }
 
     /// The rest of the answer, checked: a known phase and column, a message whose
@@ -578,7 +600,7 @@ mod tests {
         assert_eq!(core::mem::size_of::<VehicleState>(), 40);
         assert_eq!(core::mem::size_of::<FrameHeader>(), 64);
         assert_eq!(core::mem::size_of::<Globals>(), 64);
-        assert_eq!(core::mem::size_of::<Control>(), 112);
+        assert_eq!(core::mem::size_of::<Control>(), 120);
         assert_eq!(core::mem::size_of::<MessagesHeader>(), 16);
         assert_eq!(core::mem::size_of::<GoalsHeader>(), 8);
         assert_eq!(core::mem::size_of::<Lifecycle>(), 48);

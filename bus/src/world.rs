@@ -165,15 +165,23 @@ impl WorldPort {
     }
 
     /// Waits until every agent (and the coordinator if `expect_coordinator`) announced
-    /// ready, or the deadline passed. Returns the report either way. When everyone is
-    /// ready, their registrations are taken and the roster is published (once), so
-    /// that every receiver knows whom to listen to before frame 0.
+    /// ready, the deadline passed or SIGINT / SIGTERM asks this process to stop
+    /// ([`crate::process::stop_requested`]). Returns the report either way (check
+    /// [`ReadyReport::all_ready`]). An agent's registration is the publisher of its ready
+    /// sample on its control service (`crate::lifecycle`); after this returns, the
+    /// registrations are fixed (`collect` only counts announcements) and, if everyone is ready, the roster is published
+    /// (once), so that every receiver knows whom to listen to before frame 0.
     pub fn wait_ready(&mut self, expect_coordinator: bool, deadline: Instant) -> Result<ReadyReport, BusError> {
-        let announcer = &self.announcer;
-        let report = self.watch.wait_ready_with(expect_coordinator, deadline, || announcer.housekeep())?;
-        for (r, a) in self.registered.iter_mut().zip(&report.agents) {
-            *r = a.map(|l| join_id(l.publishers[0])).filter(|&p| p != 0);
-        }
+        let report = loop {
+            self.watch.poll()?;
+            self.drain_announcements()?;
+            let r = self.watch.report(expect_coordinator);
+            if r.all_ready() || Instant::now() >= deadline || crate::process::stop_requested() {
+                break r;
+            }
+            self.announcer.housekeep();
+            std::thread::sleep(Duration::from_millis(2));
+        };
         self.coordinator = report
             .coordinator
             .map(|l| CoordinatorPublishers { globals: join_id(l.publishers[0]), goals: join_id(l.publishers[1]) });
@@ -181,6 +189,33 @@ impl WorldPort {
             self.publish_roster()?;
         }
         Ok(report)
+    }
+
+    /// Before frame 0: takes the agents' announcements from the control services (the
+    /// publisher of an accepted `ready` becomes the agent's registration); a control
+    /// cannot come yet and is dropped.
+    fn drain_announcements(&mut self) -> Result<(), BusError> {
+        for sub in &self.controls {
+            while let Some(s) = sub.receive().map_err(|e| BusError::iox("receive control", e))? {
+                let c = *s.payload();
+                let from = s.header().publisher_id().value();
+                drop(s);
+                if !c.is_announcement() {
+                    self.dropped.note(
+                        Topic::Control,
+                        Why::Malformed,
+                        &format_args!("control of tick {} before frame 0", c.tick),
+                    );
+                    continue;
+                }
+                if let Some(l) = self.watch.table().agent(&c, from) {
+                    let id = l.id as usize;
+                    self.registered[id] = (l.state == STATE_READY).then_some(from).or(self.registered[id]);
+                    self.peer_dropped[id] = self.peer_dropped[id].max(c.dropped);
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Publishes the roster (once): who may publish frames, globals and goals.
@@ -506,6 +541,11 @@ impl WorldPort {
                     continue;
                 }
                 self.peer_dropped[id] = self.peer_dropped[id].max(c.dropped);
+                if c.is_announcement() {
+                    // during the run only counted (a repeated `ready`, an `exiting`)
+                    self.watch.table().agent(&c, from);
+                    continue;
+                }
                 if self.expected[id] {
                     take(id, c);
                 }

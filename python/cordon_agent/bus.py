@@ -65,7 +65,7 @@ def limits(n_ugv: int, n_uav: int) -> dict:
         "messages": one_to_all(2, 2),
         "control": (min(n, CONTROL_SHARD) + x, 1 + x, nodes, 0, 4, 2, 2),
         "goals": one_to_all(2, 1, history=1),
-        "lifecycle": (n + 2 + x, 1 + x, nodes, 2, 4, 1, 1),
+        "lifecycle": (2 + x, 1 + x, nodes, 2, 4, 1, 1),  # world + coordinator; agents announce on control
         "roster": (1, n + 1 + x, nodes, 1, 1, 1, 1),
         # events: (max_notifiers, max_listeners, max_nodes, dead-notifier event)
         "frame.ev": (1 + x, n + 1 + x, nodes, None),
@@ -128,16 +128,12 @@ class AgentPort:
                       if goals else None)
         control = self._pubsub(f"control.{number // CONTROL_SHARD}", wire.Control, None, limits_of="control")
         self.control = control.publisher_builder().max_loaned_samples(self.lim["control"][6]).create()
-        lifecycle = self._pubsub("lifecycle", wire.Lifecycle, None)
-        self.lifecycle = lifecycle.publisher_builder().max_loaned_samples(self.lim["lifecycle"][6]).create()
         self.roster_sub = None
         self.roster = None  # (frame, globals, goals) publisher ids
         self.stash = None  # (header copy, slots) of the newest frame not yet taken
         self.newest_goals = None  # (generation, points)
         self.dropped = 0
-        self.me = wire.Lifecycle(id=number, kind=kind, pid=os.getpid(), state=0)
-        lo, hi = wire.split_id(self.control.id.value)
-        self.me.publishers[0][0], self.me.publishers[0][1] = lo, hi
+        self.state = 0  # the last state announced
         self.exiting_sent = False
 
     # -- services --------------------------------------------------------------------
@@ -172,16 +168,21 @@ class AgentPort:
 
     # -- registration ----------------------------------------------------------------
     def announce(self, state: int) -> None:
-        self.me.state = state
+        """Announce `state` on the control service: the publisher of the ready sample is
+        this agent's registration (bus/src/lifecycle.rs)."""
+        self.state = state
         self.exiting_sent |= state == wire.STATE_EXITING
-        self.lifecycle.send_copy(self.me)
+        self.control.send_copy(wire.Control(id=self.id, pid=os.getpid(), state=state, dropped=self.dropped,
+                                            msg=(math.nan,) * wire.MSG_WORDS))
 
     def housekeep(self) -> None:
-        """Deliver the lifecycle history to a world that subscribed after the announcement."""
-        try:
-            self.lifecycle.update_connections()
-        except Exception:
-            pass  # only delays the delivery to the next slice
+        """Repeat `ready` until the roster shows the world took it (controls keep no
+        history for a world that subscribed after the announcement)."""
+        if self.state == wire.STATE_READY and self.roster is None:
+            try:
+                self.announce(wire.STATE_READY)
+            except Exception:
+                pass  # only delays the announcement to the next slice
 
     def poll_roster(self):
         if self.roster is None:
@@ -347,7 +348,7 @@ class AgentPort:
             self.world_notifier.notify()
 
     def close(self) -> None:
-        if not self.exiting_sent and self.me.state in (wire.STATE_READY, wire.STATE_ASSIGNING):
+        if not self.exiting_sent and self.state == wire.STATE_READY:
             try:
                 self.announce(wire.STATE_EXITING)
             except Exception:

@@ -89,6 +89,10 @@ class Control(_Named):
         ("column", ctypes.c_uint32),
         ("heard", ctypes.c_uint32),
         ("central", ctypes.c_uint32),
+        # 0: a control; STATE_READY / STATE_EXITING: the agent's announcement (its
+        # registration is the publisher of its ready sample; docs/protocol.md "Lifecycle")
+        ("state", ctypes.c_uint32),
+        ("pid", ctypes.c_uint32),
     ]
 
 

@@ -28,15 +28,14 @@ use crate::domain::{create_node, create_node_for_publishers};
 use crate::dropped::{Dropped, Why};
 use crate::error::BusError;
 use crate::futex::{TickPage, NO_LEADER};
-use crate::lifecycle::LifecycleWatch;
+use crate::lifecycle::Announcements;
 use crate::limits::{EVENT_FRAME, EVENT_GLOBALS};
 use crate::names::{Role, Topic};
 use crate::roster::RosterWriter;
 use crate::services::{self, ControlSubscriber, FramePublisher, GlobalsPublisher, GoalsPublisher, MessagesPublisher};
 use crate::spec::{BusSpec, WakeStrategy};
 use crate::wire::{
-    join_id, split_id, Control, FrameHeader, Globals, GoalsHeader, Lifecycle, MessagesHeader, Roster, VehicleState,
-    STATE_READY,
+    split_id, Control, FrameHeader, Globals, GoalsHeader, Lifecycle, MessagesHeader, Roster, VehicleState, STATE_READY,
 };
 use cordon_core::frame::MSG_WORDS;
 
@@ -263,29 +262,26 @@ enum Inbox {
 /// Collects the local agents' controls and lifecycle as relay bytes.
 #[derive(Debug)]
 pub struct AwayReader {
-    spec: BusSpec,
     controls: Vec<ControlSubscriber>,
-    watch: LifecycleWatch,
+    /// The local agents' announcements (they come on the control services).
+    table: Announcements,
     registered: Vec<Option<u128>>,
     local: Vec<bool>,
     /// The latest relayed state of each local agent (to relay only changes).
     states: Vec<Option<Lifecycle>>,
     inbox: Inbox,
     dropped: Dropped,
-    last_watch: Option<Instant>,
     last_full: Option<Instant>,
     _node: Node<ipc::Service>,
 }
 
-/// How often the lifecycle is read while controls flow.
-const WATCH_EVERY: Duration = Duration::from_millis(10);
 /// How often every local agent's latest state is relayed again (the other side keeps
 /// only changes): a relayed sample lost while the hosts' sessions were still setting up
 /// their routes is made good.
 const FULL_EVERY: Duration = Duration::from_millis(500);
 
 impl AwayReader {
-    /// Opens the control shards and the lifecycle (node `cordon/RUN/gateway/2`).
+    /// Opens the control shards (node `cordon/RUN/gateway/2`).
     pub fn new(spec: &BusSpec, local: &AgentSet) -> Result<Self, BusError> {
         // every local agent may leave with its `exiting` unread: room for all of them
         let node = create_node_for_publishers(&spec.run, Role::Gateway(2), local.agents().len() + 2)?;
@@ -296,15 +292,13 @@ impl AwayReader {
         let n = spec.n_agents() as usize;
         Ok(AwayReader {
             controls: services::control_subscribers(&node, spec)?,
-            watch: LifecycleWatch::with_node(&node, spec)?,
+            table: Announcements::new(spec.shape.fleet),
             registered: vec![None; n],
             local: local.mask(&spec.shape.fleet),
             states: vec![None; n],
             inbox,
             dropped: Dropped::default(),
-            last_watch: None,
             last_full: None,
-            spec: spec.clone(),
             _node: node,
         })
     }
@@ -327,7 +321,7 @@ impl AwayReader {
             Inbox::Events(_) => 0,
         };
         let before = out.len();
-        self.drain(out, false)?;
+        self.drain(out)?;
         if out.len() == before {
             match &self.inbox {
                 Inbox::Futex(p) => {
@@ -337,37 +331,13 @@ impl AwayReader {
                     l.timed_wait(|_| {}, slice).map_err(|e| BusError::iox("gateway: wait on world.ev", e))?;
                 }
             }
-            self.drain(out, true)?;
+            self.drain(out)?;
         }
         Ok(())
     }
 
-    fn drain(&mut self, out: &mut Vec<Vec<u8>>, watch: bool) -> Result<(), BusError> {
-        if watch || self.last_watch.is_none_or(|t| t.elapsed() >= WATCH_EVERY) {
-            self.last_watch = Some(Instant::now());
-            let mut changed = Vec::new();
-            for l in self.watch.poll()? {
-                let i = l.id as usize;
-                let agent = self.spec.shape.fleet.agent(i).is_some() && l.kind <= crate::wire::KIND_UAV;
-                if !agent || !self.local.get(i).copied().unwrap_or(false) {
-                    continue;
-                }
-                if l.state == STATE_READY {
-                    self.registered[i] = Some(join_id(l.publishers[0])).filter(|&p| p != 0);
-                }
-                if self.states[i].is_none_or(|s| s.state != l.state) {
-                    self.states[i] = Some(l);
-                    changed.push(l);
-                }
-            }
-            if self.last_full.is_none_or(|t| t.elapsed() >= FULL_EVERY) {
-                self.last_full = Some(Instant::now());
-                changed = self.states.iter().flatten().copied().collect();
-            }
-            if !changed.is_empty() {
-                out.push(codec::encode_lifecycle(&changed));
-            }
-        }
+    fn drain(&mut self, out: &mut Vec<Vec<u8>>) -> Result<(), BusError> {
+        let mut changed = Vec::new();
         let mut batch: Vec<Control> = Vec::new();
         for sub in &self.controls {
             while let Some(s) = sub.receive().map_err(|e| BusError::iox("gateway: receive control", e))? {
@@ -375,7 +345,19 @@ impl AwayReader {
                 let from = s.header().publisher_id().value();
                 drop(s);
                 let i = c.id as usize;
-                if !self.local.get(i).copied().unwrap_or(false) || self.registered[i] != Some(from) {
+                let local = self.local.get(i).copied().unwrap_or(false);
+                if local && c.is_announcement() && self.registered[i].is_none_or(|p| p == from) {
+                    let Some(l) = self.table.agent(&c, from) else { continue };
+                    if l.state == STATE_READY {
+                        self.registered[i] = Some(from);
+                    }
+                    if self.states[i].is_none_or(|s| s.state != l.state) {
+                        self.states[i] = Some(l);
+                        changed.push(l);
+                    }
+                    continue;
+                }
+                if !local || self.registered[i] != Some(from) || c.is_announcement() {
                     self.dropped.note(
                         Topic::Control,
                         Why::Unregistered,
@@ -385,6 +367,13 @@ impl AwayReader {
                 }
                 batch.push(c);
             }
+        }
+        if self.last_full.is_none_or(|t| t.elapsed() >= FULL_EVERY) {
+            self.last_full = Some(Instant::now());
+            changed = self.states.iter().flatten().copied().collect();
+        }
+        if !changed.is_empty() {
+            out.push(codec::encode_lifecycle(&changed));
         }
         if !batch.is_empty() {
             out.push(codec::encode_controls(&batch));

@@ -51,7 +51,7 @@ const _: () = {
     assert!(size_of::<VehicleState>() == 40);
     assert!(size_of::<FrameHeader>() == 64);
     assert!(size_of::<Globals>() == 64);
-    assert!(size_of::<Control>() == 48 + 8 * MSG_WORDS);
+    assert!(size_of::<Control>() == 56 + 8 * MSG_WORDS);
     assert!(size_of::<GoalsHeader>() == 8);
     assert!(size_of::<MessagesHeader>() == 16);
     assert!(size_of::<Lifecycle>() == 48);

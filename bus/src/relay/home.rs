@@ -26,7 +26,6 @@ use crate::domain::create_node;
 use crate::dropped::{Dropped, Why};
 use crate::error::BusError;
 use crate::futex::TickPage;
-use crate::lifecycle::Announcer;
 use crate::limits::EVENT_CONTROL;
 use crate::names::{Role, Topic};
 use crate::roster::RosterReader;
@@ -34,7 +33,7 @@ use crate::services::{
     self, ControlPublisher, FrameSubscriber, GlobalsSubscriber, GoalsSubscriber, MessagesSubscriber,
 };
 use crate::spec::{BusSpec, WakeStrategy};
-use crate::wire::{lifecycle_kind, Control, Lifecycle, STATE_ASSIGNING, STATE_EXITING, STATE_READY};
+use crate::wire::{Control, Lifecycle, STATE_EXITING, STATE_READY};
 
 /// Which samples a [`HomeReader`] relays.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -201,8 +200,8 @@ impl HomeReader {
 /// One remote agent's stand-in ports.
 #[derive(Debug)]
 struct Stand {
+    /// Speaks the remote agent's controls and its announcements (`crate::lifecycle`).
     control: ControlPublisher,
-    announcer: Announcer,
     core: Option<u32>,
     /// The state last announced (the other host relays its full table now and then).
     state: Option<u32>,
@@ -225,7 +224,7 @@ pub struct HomeWriter {
 }
 
 impl HomeWriter {
-    /// Creates a control and a lifecycle publisher for every agent of `remote` (node
+    /// Creates a control publisher for every agent of `remote` (node
     /// `cordon/RUN/gateway/2`). Nothing is announced until the other host relays it.
     pub fn new(spec: &BusSpec, remote: &AgentSet) -> Result<Self, BusError> {
         let node = create_node(&spec.run, Role::Gateway(2))?;
@@ -242,10 +241,8 @@ impl HomeWriter {
         for &a in remote.agents() {
             let id = fleet.number(a);
             let control = services::control_publisher(&node, spec, id)?;
-            let mut announcer = Announcer::new(&node, spec, id as u32, lifecycle_kind(a.kind))?;
-            announcer.register([control.id().value(), 0]);
             let core = (n_cores > 1).then_some(id as u32 % n_cores);
-            stands[id] = Some(Stand { control, announcer, core, state: None });
+            stands[id] = Some(Stand { control, core, state: None });
         }
         Ok(HomeWriter { stands, up, dropped: Dropped::default(), _node: node })
     }
@@ -292,12 +289,16 @@ impl HomeWriter {
             codec::TAG_LIFECYCLE => {
                 for i in 0..d.count {
                     let Some(l) = d.item::<NoHeader, Lifecycle>(i) else { break };
-                    let valid = matches!(l.state, STATE_READY | STATE_ASSIGNING | STATE_EXITING);
+                    let valid = matches!(l.state, STATE_READY | STATE_EXITING);
                     match self.stands.get_mut(l.id as usize).and_then(Option::as_mut) {
                         Some(s) if valid => {
-                            if s.state != Some(l.state) {
+                            // A change, or `ready` again in the other host's full table
+                            // (every 500 ms): the control service keeps no history for a
+                            // world that subscribed after the first one.
+                            if s.state != Some(l.state) || l.state == STATE_READY {
                                 s.state = Some(l.state);
-                                s.announcer.announce(l.state)?;
+                                let a = Control::announcement(l.id, std::process::id(), l.state, 0);
+                                s.control.send_copy(a).map_err(|e| BusError::iox("gateway: send announcement", e))?;
                             }
                         }
                         _ => self.dropped.note(
@@ -313,10 +314,9 @@ impl HomeWriter {
         Ok(())
     }
 
-    /// Delivers the lifecycle history to late subscribers.
+    /// Connects the stand-ins to late subscribers.
     pub fn housekeep(&self) {
         for s in self.stands.iter().flatten() {
-            s.announcer.housekeep();
             let _ = s.control.update_connections();
         }
     }

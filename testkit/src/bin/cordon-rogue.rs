@@ -8,16 +8,17 @@
 //! | --- | --- |
 //! | frame | unregistered, bad-length, bad-phase, nan, bad-id, bad-index |
 //! | globals | unregistered, bad-phase, nan |
-//! | control | unregistered, bad-id, nan |
+//! | control | unregistered, bad-id, nan, claim (agent 0's ready / exiting from another publisher) |
 //! | goals | unregistered, bad-length, nan |
-//! | lifecycle | bad-kind, bad-id, bad-state, claim (a second process claiming a live agent's id) |
+//! | lifecycle | bad-kind, bad-id, bad-state, claim (an agent's announcement here: agents announce on control) |
 
 use clap::Parser;
 use cordon_bus::args::RunArgs;
 use cordon_bus::process::Exit;
 use cordon_bus::rogue::RoguePort;
 use cordon_bus::wire::{
-    frame_vehicles, goals_to_wire, Control, FrameHeader, Globals, GoalsHeader, Lifecycle, KIND_UGV, STATE_READY,
+    frame_vehicles, goals_to_wire, Control, FrameHeader, Globals, GoalsHeader, Lifecycle, KIND_UGV, STATE_EXITING,
+    STATE_READY,
 };
 use cordon_core::frame::{Frame, Vehicle};
 use cordon_core::index::ugv_index;
@@ -38,7 +39,7 @@ struct Args {
     #[arg(long)]
     topic: String,
     /// frame: unregistered, bad-length, bad-phase, nan, bad-id, bad-index; globals: unregistered,
-    /// bad-phase, nan; control: unregistered, bad-id, nan; goals: unregistered,
+    /// bad-phase, nan; control: unregistered, bad-id, nan, claim; goals: unregistered,
     /// bad-length, nan; lifecycle: bad-kind, bad-id, bad-state, claim.
     #[arg(long)]
     case: String,
@@ -104,6 +105,11 @@ fn rogue(a: &Args) -> Result<(), Exit> {
                     "unregistered" => {}
                     "bad-id" => c.id = fleet.len() as u32 + 7,
                     "nan" => c.value = [f64::NAN, 0.0],
+                    // agent 0's `ready` and `exiting` by turns, from a publisher not its own
+                    "claim" => {
+                        let state = if k % 2 == 0 { STATE_READY } else { STATE_EXITING };
+                        c = Control::announcement(0, std::process::id(), state, 0);
+                    }
                     _ => return Err(Exit::Input(format!("--case {case}: unknown for control"))),
                 }
                 port.control(&c)
