@@ -35,6 +35,8 @@ one() {
   local rc=0
   wait "$ping" || rc=$?
   wait "$pong" || rc=$?
+  # iceoryx2 leaves each domain's 16-byte global_mgmt file (prefix cordonlink<pid>a|b.)
+  rm -f /dev/shm/cordonlink"$ping"a.* /dev/shm/cordonlink"$pong"b.*
   pids=()
   if [ "$rc" != 0 ]; then
     echo "error: the $via round failed (rc $rc):" >&2

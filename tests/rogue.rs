@@ -17,13 +17,20 @@ const MAX_TIME: &str = "run.max_time=200.0";
 /// The same mission in one process, once: the bytes every rogue run must reproduce.
 fn reference() -> &'static PathBuf {
     static R: OnceLock<PathBuf> = OnceLock::new();
-    R.get_or_init(|| {
-        let d = tmpdir("rogue-ref").join("run");
-        let p = paper().to_string_lossy().to_string();
-        let out = cordon(&["run", &p, "--inproc", "--seed", SEED, "--set", MAX_TIME, "--out", &d.to_string_lossy()]);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-        d
-    })
+    R.get_or_init(|| reference_with(&[], "rogue-ref"))
+}
+
+/// The mission with `sets` in one process.
+fn reference_with(sets: &[&str], name: &str) -> PathBuf {
+    let d = tmpdir(name).join("run");
+    let p = paper().to_string_lossy().to_string();
+    let mut args = vec!["run", &p, "--inproc", "--seed", SEED, "--set", MAX_TIME];
+    sets.iter().for_each(|s| args.extend(["--set", s]));
+    let out_dir = d.to_string_lossy().to_string();
+    args.extend(["--out", &out_dir]);
+    let out = cordon(&args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    d
 }
 
 fn same_csvs(a: &Path, b: &Path) {
@@ -47,25 +54,27 @@ fn rogue(run_id: &str, scenario: &Path, topic: &str, case: &str) -> Child {
 /// agent is up; returns the run's summary.
 fn run_with_rogues(topic: &str, cases: &[&str]) -> serde_json::Value {
     let _g = serial();
-    let want = reference();
+    run_with_rogues_set(topic, cases, &[], reference())
+}
+
+/// As [`run_with_rogues`] with `sets` (`--set` values) on the paper scenario; `want`: the
+/// same mission in one process.
+fn run_with_rogues_set(topic: &str, cases: &[&str], sets: &[&str], want: &Path) -> serde_json::Value {
     let d = tmpdir(&format!("rogue-{topic}"));
     let out = d.join("run");
     let run_id = format!("rogue-{topic}-{}", std::process::id());
     // the rogues read the same resolved scenario the run does
     let scenario = d.join("scenario.toml");
-    let check = cordon(&[
-        "check",
-        &paper().to_string_lossy(),
-        "--seed",
-        SEED,
-        "--set",
-        MAX_TIME,
-        "--resolved",
-        &scenario.to_string_lossy(),
-    ]);
+    let p = paper().to_string_lossy().to_string();
+    let resolved = scenario.to_string_lossy().to_string();
+    let mut check = vec!["check", &p, "--seed", SEED, "--set", MAX_TIME];
+    sets.iter().for_each(|s| check.extend(["--set", s]));
+    check.extend(["--resolved", &resolved]);
+    let check = cordon(&check);
     assert!(check.status.success(), "{}", String::from_utf8_lossy(&check.stderr));
     let run = Command::new(bin("cordon"))
-        .args(["run", &paper().to_string_lossy(), "--seed", SEED, "--set", MAX_TIME, "--run-id", &run_id])
+        .args(["run", &p, "--seed", SEED, "--set", MAX_TIME, "--run-id", &run_id])
+        .args(sets.iter().flat_map(|s| ["--set", s]))
         .args(["--out", &out.to_string_lossy()])
         .current_dir(root())
         .stdout(Stdio::piped())
@@ -158,6 +167,21 @@ fn rogue_goals_are_dropped_by_the_world_and_every_ugv() {
     for i in 0..38 {
         assert!(count(&s, &format!("ugv {i}")) > 0, "ugv {i}: {}", s["faults"]);
     }
+}
+
+#[test]
+fn rogue_messages_are_dropped_by_every_agent() {
+    let _g = serial();
+    // consensus: every UGV reads its neighbours' messages, so one taken would change the bits
+    let sets = ["run.decentralised=true", "ugv.controller=\"consensus\"", "uav.controller=\"local\""];
+    let want = reference_with(&sets, "rogue-ref-messages");
+    let s = run_with_rogues_set("messages", &["unregistered", "bad-length"], &sets, &want);
+    for (k, n) in [("ugv", 38), ("uav", 3)] {
+        for i in 0..n {
+            assert!(count(&s, &format!("{k} {i}")) > 0, "{k} {i} took the rogue messages: {}", s["faults"]);
+        }
+    }
+    assert_eq!(s["rejected_controls"], 0);
 }
 
 #[test]

@@ -328,9 +328,10 @@ impl AgentPort {
     /// relays none, or that sample has not come: the world publishes it before the
     /// frame, so after `wait_frame` it is there unless it was malformed).
     pub fn messages(&mut self, tick: u64) -> Result<Option<&[[f64; cordon_core::frame::MSG_WORDS]]>, BusError> {
-        let AgentPort { messages, spec, dropped, .. } = self;
+        let AgentPort { messages, roster, spec, dropped, node, .. } = self;
         let Some(m) = messages.as_mut() else { return Ok(None) };
-        m.drain(&spec.shape, dropped)?;
+        let world = roster.poll(node, spec)?.map(|r| r.messages);
+        m.drain(world, &spec.shape, dropped)?;
         Ok(m.of_tick(tick))
     }
 

@@ -27,10 +27,18 @@ impl MessagesReader {
         MessagesReader { sub, held: None }
     }
 
-    /// Receives everything waiting and keeps the newest sample of the run's shape; a
-    /// sample of another length is dropped and counted.
-    pub(crate) fn drain(&mut self, shape: &Shape, dropped: &mut Dropped) -> Result<(), BusError> {
+    /// Receives everything waiting and keeps the newest sample of the run's shape from
+    /// the registered publisher `world` (the roster's; None: the roster has not come, read
+    /// nothing yet); a sample of another length or from another publisher is dropped and
+    /// counted.
+    pub(crate) fn drain(&mut self, world: Option<u128>, shape: &Shape, dropped: &mut Dropped) -> Result<(), BusError> {
+        let Some(world) = world else { return Ok(()) };
         while let Some(s) = self.sub.receive().map_err(|e| BusError::iox("receive messages", e))? {
+            let from = s.header().publisher_id().value();
+            if from != world {
+                dropped.note(Topic::Messages, Why::Unregistered, &format_args!("publisher {from:#x}"));
+                continue;
+            }
             let h = *s.user_header();
             let n = shape.fleet.len();
             if h.n as usize != n || s.payload().len() != n {

@@ -83,7 +83,7 @@ pub fn raise_open_files(need: u64) -> Result<(), String> {
     }
     Err(format!(
         "this run needs about {need} open files in one process (iceoryx2 holds a descriptor per \
-         shared-memory segment, ~6 per agent); the limit here is {} (raise it: ulimit -n {need})",
+         shared-memory segment and connection, ~3 per agent in the world); the limit here is {} (raise it: ulimit -n {need})",
         if raised { r.rlim_max } else { r.rlim_cur }
     ))
 }

@@ -124,7 +124,7 @@ mod tests {
         doc_equals_rust!(GoalsHeader { generation, n });
         doc_equals_rust!(MessagesHeader { tick, n, _pad });
         doc_equals_rust!(Lifecycle { id, kind, pid, state, publishers });
-        doc_equals_rust!(Roster { frame, globals, goals });
+        doc_equals_rust!(Roster { frame, globals, goals, messages });
         doc_equals_rust!(AuctionMsg { generation, round, agent, kind, object, _pad, amount, digest, bids });
     }
 

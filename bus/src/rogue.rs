@@ -9,9 +9,11 @@ use iceoryx2::prelude::ipc;
 use crate::domain::create_node;
 use crate::error::BusError;
 use crate::names::Role;
-use crate::services::{self, ControlPublisher, FramePublisher, GlobalsPublisher, GoalsPublisher, LifecyclePublisher};
+use crate::services::{
+    self, ControlPublisher, FramePublisher, GlobalsPublisher, GoalsPublisher, LifecyclePublisher, MessagesPublisher,
+};
 use crate::spec::BusSpec;
-use crate::wire::{Control, FrameHeader, Globals, GoalsHeader, Lifecycle, VehicleState};
+use crate::wire::{Control, FrameHeader, Globals, GoalsHeader, Lifecycle, MessagesHeader, VehicleState};
 
 /// Publishers on every lockstep topic of a run.
 #[derive(Debug)]
@@ -21,6 +23,8 @@ pub struct RoguePort {
     control: ControlPublisher,
     goals: GoalsPublisher,
     lifecycle: LifecyclePublisher,
+    /// Only in a run with `comm.messages` (the service exists only there).
+    messages: Option<MessagesPublisher>,
     _node: Node<ipc::Service>,
 }
 
@@ -34,6 +38,7 @@ impl RoguePort {
             control: services::control_publisher(&node, spec, 0)?,
             goals: services::goals_publisher(&node, spec)?,
             lifecycle: services::lifecycle_publisher(&node, spec)?,
+            messages: if spec.messages { Some(services::messages_publisher(&node, spec)?) } else { None },
             _node: node,
         })
     }
@@ -61,5 +66,19 @@ impl RoguePort {
 
     pub fn lifecycle(&mut self, l: &Lifecycle) -> Result<(), BusError> {
         self.lifecycle.send_copy(*l).map(|_| ()).map_err(|e| BusError::iox("rogue send lifecycle", e))
+    }
+
+    /// A messages sample (a run with `comm.messages`): any header, any slice.
+    pub fn messages(
+        &mut self,
+        h: &MessagesHeader,
+        ms: &[[f64; cordon_core::frame::MSG_WORDS]],
+    ) -> Result<(), BusError> {
+        let Some(p) = self.messages.as_mut() else {
+            return Err(BusError::InvalidSize { what: "messages", detail: "the run relays no messages".into() });
+        };
+        let mut s = p.loan_slice_uninit(ms.len()).map_err(|e| BusError::iox("rogue loan messages", e))?;
+        *s.user_header_mut() = *h;
+        s.write_from_slice(ms).send().map(|_| ()).map_err(|e| BusError::iox("rogue send messages", e))
     }
 }

@@ -66,6 +66,7 @@ pub(crate) struct Registered {
     pub(crate) frame: u128,
     pub(crate) globals: u128,
     pub(crate) goals: u128,
+    pub(crate) messages: u128,
 }
 
 impl RosterReader {
@@ -85,6 +86,7 @@ impl RosterReader {
             frame: join_id(r.frame),
             globals: join_id(r.globals),
             goals: join_id(r.goals),
+            messages: join_id(r.messages),
         }))
     }
 }

@@ -253,7 +253,7 @@ pub struct Lifecycle {
     pub publishers: [[u64; 2]; 2],
 }
 
-/// The world's registry of who may publish the run's frames, globals and goals,
+/// The world's registry of who may publish the run's frames, messages, globals and goals,
 /// published once on `roster` before frame 0 (a service with exactly one publisher
 /// that only the world creates, so it cannot be forged). Ids as [`split_id`].
 #[repr(C)]
@@ -266,6 +266,8 @@ pub struct Roster {
     pub globals: [u64; 2],
     /// The coordinator's goals publisher.
     pub goals: [u64; 2],
+    /// The world's messages publisher (`comm.messages`; 0 in a run without messages).
+    pub messages: [u64; 2],
 }
 
 /// A u128 iceoryx2 port id as two words (low first) and back.
@@ -604,7 +606,7 @@ mod tests {
         assert_eq!(core::mem::size_of::<MessagesHeader>(), 16);
         assert_eq!(core::mem::size_of::<GoalsHeader>(), 8);
         assert_eq!(core::mem::size_of::<Lifecycle>(), 48);
-        assert_eq!(core::mem::size_of::<Roster>(), 48);
+        assert_eq!(core::mem::size_of::<Roster>(), 64);
         assert_eq!(core::mem::size_of::<AuctionMsg>(), 48);
         assert_eq!(join_id(split_id(u128::MAX - 7)), u128::MAX - 7);
     }

@@ -225,7 +225,13 @@ impl WorldPort {
         }
         let id = |v: u128| crate::wire::split_id(v);
         let c = self.coordinator.unwrap_or(CoordinatorPublishers { globals: 0, goals: 0 });
-        self.roster.publish(&Roster { frame: id(self.frame.id().value()), globals: id(c.globals), goals: id(c.goals) })
+        let messages = self.messages.as_ref().map_or([0, 0], |m| id(m.id().value()));
+        self.roster.publish(&Roster {
+            frame: id(self.frame.id().value()),
+            globals: id(c.globals),
+            goals: id(c.goals),
+            messages,
+        })
     }
 
     fn drain_goals(&mut self) -> Result<(), BusError> {

@@ -129,7 +129,7 @@ class AgentPort:
         control = self._pubsub(f"control.{number // CONTROL_SHARD}", wire.Control, None, limits_of="control")
         self.control = control.publisher_builder().max_loaned_samples(self.lim["control"][6]).create()
         self.roster_sub = None
-        self.roster = None  # (frame, globals, goals) publisher ids
+        self.roster = None  # (frame, globals, goals) publisher ids (the Python agent reads no messages)
         self.stash = None  # (header copy, slots) of the newest frame not yet taken
         self.newest_goals = None  # (generation, points)
         self.dropped = 0

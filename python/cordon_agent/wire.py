@@ -123,6 +123,7 @@ class Roster(_Named):
         ("frame", ctypes.c_uint64 * 2),
         ("globals", ctypes.c_uint64 * 2),
         ("goals", ctypes.c_uint64 * 2),
+        ("messages", ctypes.c_uint64 * 2),
     ]
 
 

@@ -106,6 +106,7 @@ impl AwayWriter {
             frame: split_id(frame.id().value()),
             globals: split_id(globals.id().value()),
             goals: split_id(goals.id().value()),
+            messages: messages.as_ref().map_or([0, 0], |m| split_id(m.id().value())),
         })?;
         Ok(AwayWriter {
             local: local.mask(&spec.shape.fleet),

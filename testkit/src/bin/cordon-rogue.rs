@@ -10,6 +10,7 @@
 //! | globals | unregistered, bad-phase, nan |
 //! | control | unregistered, bad-id, nan, claim (agent 0's ready / exiting from another publisher) |
 //! | goals | unregistered, bad-length, nan |
+//! | messages | unregistered, bad-length (a run with `comm.messages`) |
 //! | lifecycle | bad-kind, bad-id, bad-state, claim (an agent's announcement here: agents announce on control) |
 
 use clap::Parser;
@@ -17,8 +18,8 @@ use cordon_bus::args::RunArgs;
 use cordon_bus::process::Exit;
 use cordon_bus::rogue::RoguePort;
 use cordon_bus::wire::{
-    frame_vehicles, goals_to_wire, Control, FrameHeader, Globals, GoalsHeader, Lifecycle, KIND_UGV, STATE_EXITING,
-    STATE_READY,
+    frame_vehicles, goals_to_wire, Control, FrameHeader, Globals, GoalsHeader, Lifecycle, MessagesHeader, KIND_UGV,
+    STATE_EXITING, STATE_READY,
 };
 use cordon_core::frame::{Frame, Vehicle};
 use cordon_core::index::ugv_index;
@@ -35,12 +36,13 @@ use std::time::Duration;
 struct Args {
     #[command(flatten)]
     run: RunArgs,
-    /// frame | globals | control | goals | lifecycle
+    /// frame | globals | control | goals | messages | lifecycle
     #[arg(long)]
     topic: String,
     /// frame: unregistered, bad-length, bad-phase, nan, bad-id, bad-index; globals: unregistered,
     /// bad-phase, nan; control: unregistered, bad-id, nan, claim; goals: unregistered,
-    /// bad-length, nan; lifecycle: bad-kind, bad-id, bad-state, claim.
+    /// bad-length, nan; messages: unregistered, bad-length; lifecycle: bad-kind, bad-id,
+    /// bad-state, claim.
     #[arg(long)]
     case: String,
     /// How many samples to publish.
@@ -127,6 +129,21 @@ fn rogue(a: &Args) -> Result<(), Exit> {
                 }
                 port.goals(&h, &pts)
             }
+            ("messages", case) => {
+                // well-formed: one finite message per vehicle, for a tick near the run's
+                let mut ms = vec![[0.5; cordon_core::frame::MSG_WORDS]; fleet.len()];
+                match case {
+                    "unregistered" => {}
+                    "bad-length" => {
+                        ms.pop();
+                    }
+                    _ => return Err(Exit::Input(format!("--case {case}: unknown for messages"))),
+                }
+                // far ahead of the run's tick: a receiver that forgot to check the publisher
+                // would keep it over the world's own and lose every later relay
+                let h = MessagesHeader { tick: u64::MAX / 2 + tick, n: ms.len() as u32, _pad: 0 };
+                port.messages(&h, &ms)
+            }
             ("lifecycle", case) => {
                 let mut l = Lifecycle {
                     id: 3,
@@ -145,7 +162,9 @@ fn rogue(a: &Args) -> Result<(), Exit> {
                 port.lifecycle(&l)
             }
             (t, _) => {
-                return Err(Exit::Input(format!("--topic {t}: allowed frame, globals, control, goals, lifecycle")))
+                return Err(Exit::Input(format!(
+                    "--topic {t}: allowed frame, globals, control, goals, messages, lifecycle"
+                )))
             }
         };
         // the run may have ended meanwhile: a failed send ends the rogue quietly
