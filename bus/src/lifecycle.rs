@@ -238,7 +238,9 @@ pub struct LifecycleWatch {
 }
 
 impl LifecycleWatch {
-    /// A standalone watch with its own iceoryx2 node (for a launcher).
+    /// A standalone watch with its own iceoryx2 node (for a launcher): it sees the world
+    /// and the coordinator; the agents' readiness only the world sees
+    /// ([`crate::WorldPort::wait_ready`]), on their control services.
     pub fn new(spec: &BusSpec) -> Result<Self, BusError> {
         let node = create_node(&spec.run, Role::Observer)?;
         let mut w = Self::with_node(&node, spec)?;

@@ -6,9 +6,9 @@
 //!   ([`Stream::Globals`], woken by the globals word / `globals.ev`). One per thread;
 //!   each has its own node.
 //! * [`HomeWriter`]: stands in for the remote agents. For each it holds a control
-//!   publisher on the agent's control shard and a lifecycle publisher, and announces the
-//!   agent's lifecycle as relayed from the other host, with *its own* pid and *its own*
-//!   control publisher as the agent's registration (`roster.rs`). The world's rules are
+//!   publisher on the agent's control shard and announces through it the agent's
+//!   `ready` / `exiting` as relayed from the other host, with *its own* pid, so that
+//!   publisher is the agent's registration (`roster.rs`, `lifecycle.rs`). The world's rules are
 //!   unchanged: it takes a remote agent's controls only from that publisher, and the
 //!   agent is lost at once when that pid dies (a killed gateway loses its agents).
 

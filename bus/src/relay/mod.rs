@@ -16,7 +16,8 @@
 //!
 //! Registration across hosts (`roster.rs`), the rule made explicit:
 //! * host 1: the home gateway *is*, for the world, the process of every remote agent: it
-//!   announces their lifecycle with its own pid and its own control publisher per agent.
+//!   announces their `ready` / `exiting` with its own pid through its own control
+//!   publisher per agent (which that registers).
 //!   The world accepts a remote agent's control only from that publisher and loses the
 //!   agent when that pid dies. The home gateway relays only samples of the publishers
 //!   the world's roster names.
