@@ -149,3 +149,59 @@ fn launch_script_equals_inproc() {
     // the scenario's name differs (file stem): compare the tick data only
     same_csvs(&a, &b);
 }
+
+/// The agents and the coordinator started 1.5 s before the world (a user's script in
+/// another order): every agent's `ready` went out before the world subscribed to the
+/// controls, which keep no history, so only its repeats reach the world (bus/src/lifecycle.rs).
+/// The run must still come up, equal the in-process run and leave nothing.
+#[test]
+fn agents_started_before_the_world_are_seen_and_the_run_equals_inproc() {
+    let _g = serial();
+    let a = tmpdir("late-world-in");
+    let b = tmpdir("late-world-multi");
+    let short = ["--set", "run.max_time=120.0"];
+    inproc(&a, &short);
+    let scenario = tmpdir("late-world-scenario").join("resolved.toml");
+    let p = paper().to_string_lossy().to_string();
+    let r = scenario.to_string_lossy().to_string();
+    let check = Command::new(bin("cordon"))
+        .args(["check", &p, "--seed", SEED, "--set", "run.stop_on_detection=false", short[0], short[1]])
+        .args(["--resolved", &r])
+        .output()
+        .expect("cordon check");
+    assert!(check.status.success(), "{}", String::from_utf8_lossy(&check.stderr));
+    let run_id = format!("late-world-{}", std::process::id());
+    let common = ["--run-id", &run_id, "--scenario", &r];
+    let mut others: Vec<Child> = Vec::new();
+    let quiet = |c: &mut Command| {
+        c.stdout(Stdio::null()).stderr(Stdio::piped());
+    };
+    let mut coordinator = Command::new(bin("cordon-coordinator"));
+    coordinator.args(common);
+    quiet(&mut coordinator);
+    others.push(coordinator.spawn().expect("coordinator"));
+    for (kind, n) in [("ugv", 38), ("uav", 3)] {
+        for i in 0..n {
+            let mut agent = Command::new(bin("cordon-agent"));
+            agent.args(common).args(["--kind", kind, "--id", &i.to_string()]);
+            quiet(&mut agent);
+            others.push(agent.spawn().expect("agent"));
+        }
+    }
+    std::thread::sleep(Duration::from_millis(1500));
+    let world = Command::new(bin("cordon-world"))
+        .args(common)
+        .args(["--out", &b.to_string_lossy(), "--ready-timeout-s", "15"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .output()
+        .expect("world");
+    assert!(world.status.success(), "world: {}", String::from_utf8_lossy(&world.stderr));
+    for c in others {
+        let o = c.wait_with_output().expect("wait");
+        assert!(o.status.success(), "a process failed: {}", String::from_utf8_lossy(&o.stderr));
+    }
+    same_csvs(&a, &b);
+    let left = leftovers(&run_id);
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
