@@ -67,8 +67,8 @@ impl core::str::FromStr for WakeStrategy {
 
 /// Default length of one sleep inside a bounded wait. Every wait re-checks its
 /// data, its deadline and does housekeeping (delivering lifecycle / goals history
-/// to late subscribers) at least this often. Large fleets sleep longer
-/// ([`slice_for`]).
+/// to late subscribers, an agent's repeated `ready`) at least this often. Large fleets
+/// sleep longer (100 us per agent, `slice_for`).
 pub const DEFAULT_SLICE: Duration = Duration::from_millis(20);
 
 /// The slice of a run of `n` agents: [`DEFAULT_SLICE`], or 100 us per agent when that
