@@ -94,7 +94,7 @@ def _retry(what, f, budget_s=SETUP_TIMEOUT_S):
 class AgentPort:
     """The ports of agent number `number` (fleet order: UGVs first)."""
 
-    def __init__(self, run_id: str, n_ugv: int, n_uav: int, number: int, kind: int, strategy: str,
+    def __init__(self, run_id: str, n_ugv: int, n_uav: int, number: int, strategy: str,
                  globals_: bool, goals: bool, pin: bool = True):
         self.run, self.n_ugv, self.n_uav, self.id = run_id, n_ugv, n_uav, number
         n = n_ugv + n_uav

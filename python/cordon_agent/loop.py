@@ -87,7 +87,7 @@ def run_ugv(make, argv=None):
     law, needs_globals = make(s)
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     try:
-        port = AgentPort(a.run_id, s.n_ugv, s.n_uav, a.id, wire.KIND_UGV, a.strategy, needs_globals, goals=True,
+        port = AgentPort(a.run_id, s.n_ugv, s.n_uav, a.id, a.strategy, needs_globals, goals=True,
                          pin=not a.no_pin)
     except (BusError, TimeoutError, ValueError) as e:
         print(f"error: ugv {a.id}: {e}", file=sys.stderr)

@@ -90,7 +90,7 @@ class Control(_Named):
         ("heard", ctypes.c_uint32),
         ("central", ctypes.c_uint32),
         # 0: a control; STATE_READY / STATE_EXITING: the agent's announcement (its
-        # registration is the publisher of its ready sample; docs/protocol.md "Lifecycle")
+        # registration is the publisher of its ready sample; docs/protocol.md section 4)
         ("state", ctypes.c_uint32),
         ("pid", ctypes.c_uint32),
     ]
