@@ -62,6 +62,21 @@ pub enum InitError {
     Partition(#[from] crate::partition::PartitionError),
 }
 
+/// The UAVs' initial positions [m] and velocities [m/s], by UAV number: the UAV part of
+/// [`initial_state`] on its own stream, so a process that needs only the formation's
+/// start (the sweep plan, `crate::switching::SweepPlan`) does not draw the UGVs.
+pub fn uav_start(s: &Scenario) -> Result<(Vec<V2>, Vec<V2>), InitError> {
+    let mut ra = Rng::new(s.run.seed, Stream::UavInit, 0);
+    let (bx, by) = (s.uav.init_x, s.uav.init_y);
+    let uav_pos = place(s.uav.count as usize, s.uav.sensing_zone, &mut ra, |r| {
+        V2::new(r.range(bx[0], bx[1]), r.range(by[0], by[1]))
+    })
+    .ok_or(InitError::Uavs)?;
+    let v = s.uav.init_speed;
+    let uav_vel = (0..s.uav.count).map(|_| V2::new(ra.range(-v, v), ra.range(-v, v))).collect();
+    Ok((uav_pos, uav_vel))
+}
+
 /// Draw the initial state of `s` (pure function of the scenario and its seed).
 pub fn initial_state(s: &Scenario) -> Result<InitialState, InitError> {
     let seed = s.run.seed;
@@ -74,14 +89,7 @@ pub fn initial_state(s: &Scenario) -> Result<InitialState, InitError> {
         V2::new(rad * th.cos(), rad * th.sin())
     })
     .ok_or(InitError::Ugvs)?;
-    let mut ra = Rng::new(seed, Stream::UavInit, 0);
-    let (bx, by) = (s.uav.init_x, s.uav.init_y);
-    let uav_pos = place(s.uav.count as usize, s.uav.sensing_zone, &mut ra, |r| {
-        V2::new(r.range(bx[0], bx[1]), r.range(by[0], by[1]))
-    })
-    .ok_or(InitError::Uavs)?;
-    let v = s.uav.init_speed;
-    let uav_vel = (0..s.uav.count).map(|_| V2::new(ra.range(-v, v), ra.range(-v, v))).collect();
+    let (uav_pos, uav_vel) = uav_start(s)?;
     let mut rt = Rng::new(seed, Stream::Target, 0);
     let part = s.partition()?;
     let a = part.area;
