@@ -20,9 +20,10 @@ fn check_full_mission(motion: &[&str]) -> Vec<String> {
         let go = m.go_time_s.unwrap_or_else(|| panic!("seed {seed}: phi_g never fell below 1e-3"));
         assert_eq!(m.shell_breaches, 0, "seed {seed}: shell breached");
         assert!(m.min_ugv_separation_m > 100.0, "seed {seed}");
-        assert_eq!(m.columns_swept, 4, "seed {seed}: columns swept");
+        assert_eq!(m.legs_flown, 4, "seed {seed}: every leg flown");
+        assert_eq!(m.columns_swept(), 4, "seed {seed}: columns swept");
         for (k, c) in m.coverage.iter().enumerate() {
-            assert!(*c >= 0.999, "seed {seed}: column {} coverage {c} (issue 11: >= 99.9 %)", k + 1);
+            assert!(*c >= 0.999, "seed {seed}: column {} coverage {c}", k + 1);
         }
         let d: &Detection =
             m.detection.as_ref().unwrap_or_else(|| panic!("seed {seed} {motion:?}: target not detected"));

@@ -107,7 +107,7 @@ pub fn export_csv(run_dir: &Path, every: Option<u64>, out_dir: &Path) -> Result<
         return Err(RecordError::Invalid("--every must be at least 1 tick".into()).into());
     }
     std::fs::create_dir_all(out_dir).map_err(|e| RecordError::io(out_dir, e))?;
-    let mut log = CsvLog::create(out_dir, every)?;
+    let mut log = CsvLog::create(out_dir, every, &model.switching)?;
     let r = replay(v, &model, &mut [&mut log])?;
     log.finish()?;
     Ok(Exported { files: vec![out_dir.join("mission.csv"), out_dir.join("agents.csv")], truncated: r.truncated })

@@ -159,7 +159,7 @@ pub fn one(model: &Model, seed: u64) -> Result<Row, RunError> {
         go_time_s: x.go_time_s.unwrap_or(f64::NAN),
         go_lower_bound_s: x.go_time_lower_bound_s.unwrap_or(f64::NAN),
         sweep_end_s: x.sweep_end_time_s.unwrap_or(f64::NAN),
-        columns_swept: x.columns_swept,
+        columns_swept: x.columns_swept(),
         min_coverage: x.coverage.iter().copied().fold(f64::INFINITY, f64::min),
         min_sep_m: x.min_ugv_separation_m,
         shell_breaches: x.shell_breaches,

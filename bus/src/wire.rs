@@ -371,7 +371,7 @@ fn phase(what: &'static str, shape: &Shape, code: u32, column: u32) -> Result<Ph
     let bad = || WireError::Phase { what, phase: code, column, columns: shape.columns };
     let p = Phase::from_code(code, column).ok_or_else(bad)?;
     let ok = match p {
-        Phase::Sweep(k) => (1..=shape.columns).contains(&k),
+        Phase::Transit(k) | Phase::Sweep(k) => (1..=shape.columns).contains(&k),
         _ => column == 0,
     };
     if ok {

@@ -15,7 +15,7 @@ use cordon_core::model::Model;
 use cordon_core::navigation::{phi, ugv_gamma, NavTerms};
 use cordon_core::par::{Par, Serial};
 use cordon_core::scenario::AssignmentKind;
-use cordon_core::switching::{mean, Phase};
+use cordon_core::switching::Phase;
 use cordon_core::V2;
 
 /// Coordinator state.
@@ -198,8 +198,8 @@ impl Coordinator {
         let lu = m.uav.nav.length_unit;
         let gamma_a = m.formation.gamma(&uav_pos, lu, None);
         let (log_beta_a, _) = grid::global_log_beta(&uav_pos, &ualive, &m.uav.nav.shell, lu);
-        let ybar = mean(frame.uavs.iter().filter(|v| v.alive).map(|v| v.pos)).y;
-        self.phase = m.switching.next(self.phase, phi_g, fence_complete, ybar);
+        let live: Vec<V2> = frame.uavs.iter().filter(|v| v.alive).map(|v| v.pos).collect();
+        self.phase = m.switching.next(self.phase, phi_g, fence_complete, &live);
         Globals {
             tick: frame.tick,
             gamma: t.gamma,
@@ -281,6 +281,6 @@ mod tests {
         assert!(!c.fence_complete());
         assert_eq!(globals.goal_generation, generation + 1);
         // the go never comes with a gap, however small phi_g gets
-        assert_ne!(globals.phase, Phase::Sweep(1));
+        assert_ne!(globals.phase, Phase::Transit(1));
     }
 }

@@ -24,7 +24,7 @@
 //!   not surely. UGVs that hold no point (spares) relay and never call.
 //! - **The column switches**, by the UAVs: each keeps its own phase, the later of its
 //!   last one and the phase the frame carries, and advances it with the switching
-//!   automaton (`Switching::next`, C_k > 0) on the mean y of the UAVs it perceives.
+//!   automaton (`Switching::next`: staged for a leg, then C_k > 0) on the UAVs it perceives.
 //!
 //! Every vehicle announces its phase with its control; the world's phase of a tick is
 //! the latest of its live vehicles' announcements (the broadcast of the go and of each
@@ -33,7 +33,7 @@
 use crate::frame::Vehicle;
 use crate::geometry::V2;
 use crate::grid::within;
-use crate::switching::{mean, Phase, Switching};
+use crate::switching::{Phase, Switching};
 
 /// The go rule's constants, the same for every agent of a run.
 #[derive(Debug, Clone, PartialEq)]
@@ -180,7 +180,7 @@ impl Agreement {
         self.not_yet = if ready { self.not_yet.max(heard) } else { t };
         self.phase = self.phase.later(v.frame_phase).later(Phase::Converge);
         if v.holds.is_some() && t - self.not_yet >= rule.window && self.phase == Phase::Converge {
-            self.phase = Phase::Sweep(1);
+            self.phase = Phase::Transit(1);
         }
         self.phase
     }
@@ -189,10 +189,10 @@ impl Agreement {
     /// (`perceived` includes itself, alive ones only count).
     pub fn uav(&mut self, sw: &Switching, frame_phase: Phase, perceived: impl IntoIterator<Item = Vehicle>) -> Phase {
         self.phase = self.phase.later(frame_phase);
-        if matches!(self.phase, Phase::Sweep(_)) {
-            let ybar = mean(perceived.into_iter().filter(|v| v.alive).map(|v| v.pos)).y;
+        if matches!(self.phase, Phase::Transit(_) | Phase::Sweep(_)) {
+            let uavs: Vec<V2> = perceived.into_iter().filter(|v| v.alive).map(|v| v.pos).collect();
             // no phi_g here: the automaton never gives the go from the UAVs' side
-            self.phase = sw.next(self.phase, f64::INFINITY, false, ybar);
+            self.phase = sw.next(self.phase, f64::INFINITY, false, &uavs);
         }
         self.phase
     }
@@ -260,7 +260,7 @@ mod tests {
                 };
                 let ph = agents[i].ugv(&rule, &view);
                 next[i] = agents[i].not_yet();
-                if ph == Phase::Sweep(1) && first_go.is_none() {
+                if ph == Phase::Transit(1) && first_go.is_none() {
                     first_go = Some(t);
                 }
             }
@@ -269,7 +269,7 @@ mod tests {
         let go = first_go.expect("the go came");
         assert!(go >= late_until - 1 + rule.window, "go at {go}: before the window after tick {late_until}");
         assert!(go <= late_until + rule.window + n as u64, "go at {go}: too late");
-        assert!(agents.iter().all(|a| a.phase() == Phase::Sweep(1)));
+        assert!(agents.iter().all(|a| a.phase() == Phase::Transit(1)));
     }
 
     #[test]

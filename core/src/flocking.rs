@@ -107,6 +107,24 @@ pub fn guidance(centre_x: f64, direction: f64, mean_x: f64, mean_vx: f64, along:
     V2::new(lateral, direction * p.cruise_speed * along)
 }
 
+/// l in `Transit(k)` while the formation is not yet staged for leg k: straight for
+/// `point` ([`Switching::transit_point`]) at most at V,
+///
+/// ```text
+/// l = sat_V( kappa (point - mean(y) - tau mean(ydot)) )
+/// ```
+///
+/// with the lateral gain kappa [1/s] and lookahead tau [s] of [`guidance`] on both axes;
+/// `mean`, `mean_vel`: the UAVs' mean position [m] and velocity [m/s].
+///
+/// Deviation (docs/laws.md "The sweep plan"): the paper's l_k assumes the formation
+/// comes in from the south, below column 1; from anywhere else it must first get to
+/// the first column's entry edge.
+pub fn transit_guidance(point: V2, mean: V2, mean_vel: V2, p: &FlockParams) -> V2 {
+    let predicted = mean + mean_vel * p.lateral_lookahead;
+    saturate((point - predicted) * p.lateral_gain, p.cruise_speed)
+}
+
 /// How far [m] the leading footprint's front still is from the first column's entry
 /// edge while it is in the run-up, d in (0, D): Some(d) while column `k` (1-based) is the
 /// first, `entry_tolerance` is finite and d is in (0, D = `entry_run_up`); None otherwise
@@ -122,7 +140,7 @@ pub fn run_up(
     if k != 1 || !p.entry_tolerance.is_finite() {
         return None;
     }
-    let d = ys.into_iter().map(|y| col.direction * (col.y_entry - y) - 0.5 * footprint).fold(f64::INFINITY, f64::min);
+    let d = ys.into_iter().map(|y| col.before_entry(y, footprint)).fold(f64::INFINITY, f64::min);
     (d > 0.0 && d < p.entry_run_up).then_some(d)
 }
 
@@ -235,7 +253,7 @@ mod tests {
     use crate::navigation::{global_log_beta, neighbour_terms, phi};
     use crate::partition::{Layout, Partition};
     use crate::rng::{Rng, Stream};
-    use crate::switching::{mean, Phase};
+    use crate::switching::{mean, Phase, SweepPlan};
 
     fn params() -> FlockParams {
         FlockParams {
@@ -322,7 +340,7 @@ mod tests {
     fn the_approach_slows_only_out_of_shape_and_near_the_first_column() {
         let part =
             Partition::new(Layout::Columns { columns: 4, width: 375.0, height: 1500.0, spacing: 300.0 }).unwrap();
-        let sw = Switching::new(&part, 400.0, 1e-3);
+        let sw = Switching::new(&part, SweepPlan::PAPER, 400.0, 1e-3, 125.0, 250.0);
         let p = FlockParams { entry_tolerance: 2.0, entry_run_up: 250.0, ..params() };
         let (col, f, fw) = (&sw.columns[0], Formation::line(3, 125.0), 125.0);
         let c = col.centre_x;
@@ -381,7 +399,7 @@ mod tests {
     fn fly_the_turn(lateral_lookahead: f64, early_lateral: bool) -> (f64, f64) {
         let part =
             Partition::new(Layout::Columns { columns: 4, width: 375.0, height: 1500.0, spacing: 300.0 }).unwrap();
-        let sw = Switching::new(&part, 400.0, 1e-3);
+        let sw = Switching::new(&part, SweepPlan::PAPER, 400.0, 1e-3, 125.0, 250.0);
         let p = FlockParams { lateral_gain: 1.0, lateral_lookahead, early_lateral, ..params() };
         let (fw, dt, lu) = (125.0, 0.05, p.nav.length_unit);
         let f = Formation::line(3, 125.0);
@@ -392,7 +410,7 @@ mod tests {
         let (mut phase, mut entry_error) = (Phase::Sweep(1), None);
         let alive = [true; 3];
         while phase != Phase::Sweep(3) {
-            let Phase::Sweep(k) = phase else { unreachable!() };
+            let (Phase::Transit(k) | Phase::Sweep(k)) = phase else { unreachable!() };
             let col = &sw.columns[(k - 1) as usize];
             let (m, mv) = (mean(pos.iter().copied()), mean(vel.iter().copied()));
             if k == 2 && entry_error.is_none() && m.y - 0.5 * fw <= part.columns[1].y_max {
@@ -414,7 +432,7 @@ mod tests {
                 vel[i] += w[i] * dt;
                 pos[i] += vel[i] * dt;
             }
-            phase = sw.next(phase, 0.0, true, mean(pos.iter().copied()).y);
+            phase = sw.next(phase, 0.0, true, &pos);
         }
         (cov.fractions()[0], entry_error.unwrap())
     }

@@ -7,6 +7,9 @@ use crate::index::closest_pair_distance2;
 use crate::init::InitialState;
 use crate::model::Model;
 use crate::switching::Phase;
+
+/// The footprint coverage at which a column counts as swept (`summary.columns_swept`).
+pub const SWEPT_COVERAGE: f64 = 0.999;
 use crate::V2;
 
 /// The first detection of the target (the rule: [`crate::sensing::detect`]).
@@ -45,7 +48,9 @@ pub struct Metrics {
     /// (start, end) time of each column's sweep, s.
     pub column_times: Vec<(Option<f64>, Option<f64>)>,
     pub sweep_end_time_s: Option<f64>,
-    pub columns_swept: u32,
+    /// Legs of the plan whose C_k fired (a column is swept when its coverage says so:
+    /// `coverage`).
+    pub legs_flown: u32,
     /// Minimum pairwise UGV distance of the latest observed tick, and over the run.
     pub current_min_sep_m: f64,
     pub min_ugv_separation_m: f64,
@@ -146,7 +151,7 @@ impl Metrics {
             go_time_s: None,
             column_times: vec![(None, None); model.partition.columns.len()],
             sweep_end_time_s: None,
-            columns_swept: 0,
+            legs_flown: 0,
             current_min_sep_m: f64::INFINITY,
             min_ugv_separation_m: f64::INFINITY,
             shell_breaches: 0,
@@ -201,16 +206,19 @@ impl Metrics {
         self.current_min_sep_m = min2.sqrt();
         self.min_ugv_separation_m = self.min_ugv_separation_m.min(self.current_min_sep_m);
         if g.phase != self.last_phase {
-            if let Phase::Sweep(k) = self.last_phase {
-                self.column_times[(k - 1) as usize].1 = Some(t);
-                self.columns_swept += 1;
+            let sw = &model.switching;
+            if let Phase::Sweep(_) = self.last_phase {
+                if let Some(c) = self.column_times.get_mut(sw.column_of(self.last_phase) as usize - 1) {
+                    c.1 = Some(t);
+                }
+                self.legs_flown += 1;
+            }
+            if g.phase.past_go() && self.go_time_s.is_none() {
+                self.go_time_s = Some(t);
             }
             match g.phase {
-                Phase::Sweep(k) => {
-                    if k == 1 {
-                        self.go_time_s = Some(t);
-                    }
-                    if let Some(c) = self.column_times.get_mut((k - 1) as usize) {
+                Phase::Sweep(_) => {
+                    if let Some(c) = self.column_times.get_mut(sw.column_of(g.phase) as usize - 1) {
                         c.0 = Some(t);
                     }
                 }
@@ -219,6 +227,16 @@ impl Metrics {
             }
             self.last_phase = g.phase;
         }
+    }
+
+    /// Columns whose footprint coverage is at least [`SWEPT_COVERAGE`].
+    pub fn columns_swept(&self) -> u32 {
+        self.coverage.iter().filter(|&&c| c >= SWEPT_COVERAGE).count() as u32
+    }
+
+    /// The columns below [`SWEPT_COVERAGE`]: (1-based column, coverage fraction).
+    pub fn columns_short(&self) -> Vec<(u32, f64)> {
+        self.coverage.iter().enumerate().filter(|(_, &c)| c < SWEPT_COVERAGE).map(|(i, &c)| (i as u32 + 1, c)).collect()
     }
 
     /// Called after integrating with the new states.

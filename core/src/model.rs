@@ -8,7 +8,7 @@ use crate::flocking::{FlockParams, Formation};
 use crate::navigation::{NavMode, NavParams};
 use crate::partition::{Partition, PartitionError};
 use crate::scenario::{Nav, Scenario};
-use crate::switching::Switching;
+use crate::switching::{mean, SweepPlan, Switching};
 use crate::target::TargetParams;
 
 /// Derived, immutable model of one scenario.
@@ -29,7 +29,13 @@ pub struct Model {
 impl Model {
     pub fn new(s: &Scenario) -> Result<Self, PartitionError> {
         let partition = s.partition()?;
-        let switching = Switching::new(&partition, s.uav.turn_margin, s.ugv.go_threshold);
+        // The plan's input is the formation at the go; UAVs are inert until then, so
+        // that is their start, which every process derives from the scenario alone: the
+        // processes (and the decentralised UAVs) agree on the plan without a message.
+        let (uav_start, _) = crate::init::uav_start(s).map_err(|e| PartitionError(e.to_string()))?;
+        let (fw, run_up) = (s.uav.footprint_width, s.uav.entry_run_up);
+        let plan = SweepPlan::nearest(&partition.columns, mean(uav_start.iter().copied()), fw, run_up);
+        let switching = Switching::new(&partition, plan, s.uav.turn_margin, s.ugv.go_threshold, fw, run_up);
         let g = &s.ugv;
         let ugv_nav = NavParams {
             length_unit: g.length_unit,

@@ -25,6 +25,7 @@ PHASE_ASSIGN = 0
 PHASE_CONVERGE = 1
 PHASE_SWEEP = 2
 PHASE_DONE = 3
+PHASE_TRANSIT = 4
 
 
 class _Named(ctypes.Structure):

@@ -116,7 +116,9 @@ impl Recorder for LiveRecorder {
         }
         let changed = self.last_phase != Some(v.globals.phase);
         if changed {
-            self.ch.event(v.frame.t, phase_message(v.globals.phase));
+            if let Some(m) = phase_message(v.globals.phase, &self.model.switching) {
+                self.ch.event(v.frame.t, m);
+            }
             self.last_phase = Some(v.globals.phase);
         }
         let now = Instant::now();

@@ -51,8 +51,8 @@ const MISSION_SCHEMA: &str = r#"{
     "tick": {"type": "integer"},
     "t": {"type": "number", "description": "simulated time, s"},
     "phase": {"type": "string", "enum": ["assign", "converge", "sweep", "done"]},
-    "phase_code": {"type": "integer", "description": "0 assign, 1 converge, 2 sweep, 3 done"},
-    "column": {"type": "integer", "description": "1-based column being swept, 0 outside the sweep"},
+    "phase_code": {"type": "integer", "description": "0 assign, 1 converge, 2 sweep, 3 done, 4 transit"},
+    "column": {"type": "integer", "description": "1-based leg of the sweep plan (transit or sweep), 0 outside the sweep"},
     "phi_g": {"type": ["number", "null"]},
     "log10_phi_g": {"type": ["number", "null"]},
     "gamma": {"type": ["number", "null"]},
@@ -231,14 +231,20 @@ pub(crate) fn mission_json(k: &Pending) -> Vec<u8> {
     v.to_string().into_bytes()
 }
 
-pub(crate) fn phase_message(p: Phase) -> String {
-    match p {
+/// The `/events` text of a new phase; None for the turn between two columns (the
+/// next column's sweep follows it, and is the event).
+pub(crate) fn phase_message(p: Phase, sw: &cordon_core::switching::Switching) -> Option<String> {
+    let leg = |k: u32| sw.columns.get((k as usize).wrapping_sub(1));
+    let name = |k: u32| leg(k).map_or(String::new(), |l| format!("column {} {}ward", l.column, l.heading.name()));
+    Some(match p {
         Phase::Assign => "assign: UGV goals assigned".into(),
         Phase::Converge => "converge: UGVs drive to their guard points".into(),
-        Phase::Sweep(1) => "go: phi_g below the threshold, UAVs sweep column 1".into(),
-        Phase::Sweep(k) => format!("switch: UAVs sweep column {k}"),
-        Phase::Done => "done: every column swept".into(),
-    }
+        Phase::Transit(1) => format!("go: phi_g below the threshold, UAVs fly to the entry edge of {}", name(1)),
+        Phase::Transit(_) => return None,
+        Phase::Sweep(1) => format!("UAVs sweep {} (leg 1 of {})", name(1), sw.columns.len()),
+        Phase::Sweep(k) => format!("switch: UAVs sweep {} (leg {k} of {})", name(k), sw.columns.len()),
+        Phase::Done => "done: the last column's exit edge passed".into(),
+    })
 }
 
 /// A tick held until the next one comes (the MCAP file), or the one sent now (live).
@@ -389,7 +395,9 @@ impl McapRecorder {
         self.ch.mission(&k);
         let changed = self.last_phase != Some(k.globals.phase);
         if changed {
-            self.ch.event(k.frame.t, phase_message(k.globals.phase));
+            if let Some(m) = phase_message(k.globals.phase, &self.model.switching) {
+                self.ch.event(k.frame.t, m);
+            }
             self.last_phase = Some(k.globals.phase);
         }
         if k.frame.tick.is_multiple_of(self.every) || changed || k.goals != self.last_goals || last {

@@ -5,6 +5,7 @@
 use cordon_core::frame::{Frame, Globals, Goals, Kind};
 use cordon_core::metrics::{Fault, Metrics};
 use cordon_core::model::Model;
+use cordon_core::switching::Switching;
 use serde::{Deserialize, Serialize};
 
 use crate::error::RecordError;
@@ -12,7 +13,7 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-pub const MISSION_HEADER: &str = "tick,t,phase,column,phi_g,gamma,log_beta,min_ugv_sep_m";
+pub const MISSION_HEADER: &str = "tick,t,phase,column,heading,phi_g,gamma,log_beta,min_ugv_sep_m";
 pub const AGENTS_HEADER: &str = "tick,t,id,kind,x,y,vx,vy,goal_x,goal_y";
 
 /// One tick as the recorders see it: frame(t), globals(t), the goals in force, and what
@@ -38,6 +39,8 @@ pub struct CsvLog {
     mission: BufWriter<File>,
     agents: BufWriter<File>,
     every: u64,
+    /// Each leg of the sweep plan: its column (1-based, west to east) and heading.
+    legs: Vec<(u32, &'static str)>,
 }
 
 fn io(path: &Path, e: std::io::Error) -> RecordError {
@@ -45,14 +48,16 @@ fn io(path: &Path, e: std::io::Error) -> RecordError {
 }
 
 impl CsvLog {
-    pub fn create(dir: &Path, every: u64) -> Result<Self, RecordError> {
+    /// `mission.csv` names the column and heading of each leg of `switching`'s plan.
+    pub fn create(dir: &Path, every: u64, switching: &Switching) -> Result<Self, RecordError> {
         let mp = dir.join("mission.csv");
         let ap = dir.join("agents.csv");
         let mut mission = BufWriter::new(File::create(&mp).map_err(|e| io(&mp, e))?);
         let mut agents = BufWriter::new(File::create(&ap).map_err(|e| io(&ap, e))?);
         writeln!(mission, "{MISSION_HEADER}").map_err(|e| io(&mp, e))?;
         writeln!(agents, "{AGENTS_HEADER}").map_err(|e| io(&ap, e))?;
-        Ok(CsvLog { mission, agents, every: every.max(1) })
+        let legs = switching.columns.iter().map(|l| (l.column, l.heading.name())).collect();
+        Ok(CsvLog { mission, agents, every: every.max(1), legs })
     }
 
     /// Rows of tick t (only every `log_every`-th tick): frame(t), globals(t), the goals.
@@ -61,13 +66,15 @@ impl CsvLog {
             return Ok(());
         }
         let e = |e: std::io::Error| io(Path::new("the CSV log"), e);
+        let (column, heading) = self.legs.get((g.phase.leg() as usize).wrapping_sub(1)).copied().unwrap_or((0, ""));
         writeln!(
             self.mission,
-            "{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{}",
             f.tick,
             f.t,
             g.phase.name(),
-            g.phase.column(),
+            column,
+            heading,
             g.phi_g,
             g.gamma,
             g.log_beta,
@@ -121,6 +128,45 @@ pub struct Latency {
     pub max: f64,
 }
 
+/// A column below the swept coverage (`summary.columns_not_swept`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ColumnShort {
+    pub column: u32,
+    pub coverage: f64,
+}
+
+/// `summary.sweep_plan`: the first column and heading, and every leg in order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanSummary {
+    /// `"west"` or `"east"`.
+    pub first_column: String,
+    /// `"north"` or `"south"`: the first leg's heading.
+    pub first_heading: String,
+    /// The legs: the column flown (1-based, west to east) and its heading.
+    pub legs: Vec<PlanLeg>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanLeg {
+    pub column: u32,
+    pub heading: String,
+}
+
+impl PlanSummary {
+    pub fn new(sw: &cordon_core::switching::Switching) -> Self {
+        use cordon_core::switching::Side;
+        PlanSummary {
+            first_column: match sw.plan.first_column {
+                Side::West => "west",
+                Side::East => "east",
+            }
+            .into(),
+            first_heading: sw.plan.first_heading.name().into(),
+            legs: sw.columns.iter().map(|l| PlanLeg { column: l.column, heading: l.heading.name().into() }).collect(),
+        }
+    }
+}
+
 /// `summary.json` (DESIGN 5).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
@@ -134,8 +180,13 @@ pub struct Summary {
     pub go_time_s: Option<f64>,
     pub go_time_lower_bound_s: Option<f64>,
     pub sweep_end_time_s: Option<f64>,
+    /// Columns whose footprint coverage is at least 99.9 % (`coverage`).
     pub columns_swept: u32,
-    /// Sweep time of each column, s (null if not swept to its end).
+    /// Every column below that: its number (1-based, west to east) and coverage.
+    pub columns_not_swept: Vec<ColumnShort>,
+    /// The order the formation flew the columns in, fixed at the go from where it was.
+    pub sweep_plan: PlanSummary,
+    /// Sweep time of each column (west to east), s (null if not swept to its end).
     pub column_sweep_s: Vec<Option<f64>>,
     pub coverage: Vec<f64>,
     pub min_ugv_separation_m: f64,
@@ -204,6 +255,30 @@ pub struct DecentralisedSummary {
 }
 
 impl Summary {
+    /// The sweep in words: how many columns were swept (coverage >= 99.9 %), every
+    /// other by its number and coverage (the first six), and when the sweep ended.
+    pub fn sweep_words(&self) -> String {
+        let n = self.coverage.len();
+        let end = match self.sweep_end_time_s {
+            Some(t) => format!("sweep ended at {t:.1} s"),
+            None => "sweep not finished".into(),
+        };
+        if self.columns_not_swept.is_empty() {
+            return format!("all {n} columns swept, {end}");
+        }
+        const SHOWN: usize = 6;
+        let short: Vec<String> = self
+            .columns_not_swept
+            .iter()
+            .take(SHOWN)
+            .map(|c| format!("{} ({:.1} %)", c.column, 100.0 * c.coverage))
+            .collect();
+        let more = self.columns_not_swept.len().saturating_sub(SHOWN);
+        let more = if more > 0 { format!(" and {more} more") } else { String::new() };
+        let word = if self.columns_not_swept.len() == 1 { "column" } else { "columns" };
+        format!("{} of {n} columns swept, {word} {}{more} not, {end}", self.columns_swept, short.join(", "))
+    }
+
     /// The summary of a run from the world's metrics and the fence's gaps at the end.
     pub fn new(model: &Model, m: &Metrics, gaps: &[cordon_core::V2], mode: &str, wall_time_s: f64) -> Self {
         let s = &model.scenario;
@@ -219,7 +294,9 @@ impl Summary {
             go_time_s: m.go_time_s,
             go_time_lower_bound_s: m.go_time_lower_bound_s,
             sweep_end_time_s: m.sweep_end_time_s,
-            columns_swept: m.columns_swept,
+            columns_swept: m.columns_swept(),
+            columns_not_swept: m.columns_short().into_iter().map(|(column, coverage)| ColumnShort { column, coverage }).collect(),
+            sweep_plan: PlanSummary::new(&model.switching),
             column_sweep_s: m.column_times.iter().map(|(a, b)| a.zip(*b).map(|(a, b)| b - a)).collect(),
             coverage: m.coverage.clone(),
             min_ugv_separation_m: m.min_ugv_separation_m,

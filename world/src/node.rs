@@ -185,7 +185,7 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
     let rd = RunDir::create(&opts.out, opts.force)?;
     let out = rd.path().to_path_buf();
     write_resolved(&out, model)?;
-    let mut csv = CsvLog::create(&out, model.scenario.run.log_every)?;
+    let mut csv = CsvLog::create(&out, model.scenario.run.log_every, &model.switching)?;
     let mut bin = RunBinWriter::create(&out, model)?;
     let mut fig = FigureRecorder::new(model, false);
     let init = initial_state(&model.scenario)?;

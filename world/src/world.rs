@@ -211,7 +211,7 @@ impl World {
                 }
             }
         }
-        if self.model.scenario.run.decentralised && x.observer_go_s.is_none() && g.phase == Phase::Sweep(1) {
+        if self.model.scenario.run.decentralised && x.observer_go_s.is_none() && g.phase.past_go() {
             x.observer_go_s = Some(self.tick as f64 * self.model.dt());
         }
         if self.model.messages() {

@@ -8,7 +8,7 @@
 use std::borrow::Cow;
 use std::sync::Arc;
 
-use cordon_core::flocking::{entry_share, guidance, lateral_centre, run_up, uav_accel, Formation};
+use cordon_core::flocking::{entry_share, guidance, lateral_centre, run_up, transit_guidance, uav_accel, Formation};
 use cordon_core::model::Model;
 use cordon_core::navigation::{neighbour_terms, ugv_velocity, NavMode, NavTerms};
 use cordon_core::switching::{mean, Phase};
@@ -84,7 +84,25 @@ impl UavLaw for PaperUav {
         if !phase.uavs_active() {
             return V2::zeros();
         }
-        let sweep = m.switching.sweep(phase).or(m.switching.columns.last());
+        let sw = &m.switching;
+        // In Transit(k) the formation flies to leg k's entry edge; once staged there it
+        // flies as in Sweep(k) (the coordinator's switch follows on its next tick).
+        let transit_to = match phase {
+            Phase::Transit(k) => {
+                let at: Vec<V2> = seen.iter().map(|s| s.vehicle.pos).collect();
+                if sw.staged(k, &at) {
+                    None
+                } else {
+                    sw.transit_point(k)
+                }
+            }
+            _ => None,
+        };
+        let phase = match phase {
+            Phase::Transit(k) => Phase::Sweep(k),
+            p => p,
+        };
+        let sweep = sw.sweep(phase).or(sw.columns.last());
         let Some(sweep) = sweep else { return V2::zeros() };
         // Every UAV by its number; the ones not seen drop out of the terms.
         let n = m.n_uav();
@@ -129,7 +147,13 @@ impl UavLaw for PaperUav {
             }
             _ => 1.0,
         };
-        let l = guidance(centre_x, sweep.direction, mean_x, mean_vx, along, &m.uav);
+        let l = match transit_to {
+            Some(point) => {
+                let mean_vel = mean(seen.iter().map(|s| s.vehicle.vel));
+                transit_guidance(point, mean(seen.iter().map(|s| s.vehicle.pos)), mean_vel, &m.uav)
+            }
+            None => guidance(centre_x, sweep.direction, mean_x, mean_vx, along, &m.uav),
+        };
         let lu = m.uav.nav.length_unit;
         let nb = neighbour_terms(x.id, x.me.pos, seen.iter().map(|s| (s.id, s.vehicle.pos)), &m.uav.nav.shell, lu);
         uav_accel(x.id, &pos, &vel, &formation, &nb, global.as_ref(), l, &m.uav)

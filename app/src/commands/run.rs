@@ -110,7 +110,7 @@ pub fn run(a: &RunArgs) -> Result<(), Exit> {
     let rd = RunDir::create(&dir, a.force).map_err(|e| Exit::Run(e.to_string()))?;
     let out = rd.path().to_path_buf();
     write_resolved(&out, &model).map_err(|e| Exit::Run(e.to_string()))?;
-    let mut log = CsvLog::create(&out, s.run.log_every).map_err(|e| Exit::Run(e.to_string()))?;
+    let mut log = CsvLog::create(&out, s.run.log_every, &model.switching).map_err(|e| Exit::Run(e.to_string()))?;
     let mut bin = cordon_record::RunBinWriter::create(&out, &model).map_err(|e| Exit::Run(e.to_string()))?;
     let mut fig = FigureRecorder::new(&model, false);
     let start = Instant::now();
@@ -270,12 +270,12 @@ pub fn run_multiprocess(model: &Model, dir: &Path, a: &RunArgs) -> Result<(), Ex
         (None, None) => "no tick timed".into(),
     };
     println!(
-        "{}-s{}: {} processes, {timing}; go {}, {} columns swept, target {}; wrote {}",
+        "{}-s{}: {} processes, {timing}; go {}, {}, target {}; wrote {}",
         model.scenario.run.name,
         model.scenario.run.seed,
         s.processes.unwrap_or(0),
         opt(s.go_time_s),
-        s.columns_swept,
+        s.sweep_words(),
         match &s.target.by {
             Some(by) if s.target.detected => format!("found by {by}"),
             _ => "not found".into(),
@@ -303,13 +303,12 @@ fn one_line(s: &Summary, dir: &Path) -> String {
         _ => "target not found".into(),
     };
     format!(
-        "{}-s{}: go {} (lower bound {}), {} columns swept by {}, {}; min separation {:.1} m, {} breaches; wrote {}",
+        "{}-s{}: go {} (lower bound {}), {}, {}; min separation {:.1} m, {} breaches; wrote {}",
         s.scenario,
         s.seed,
         opt(s.go_time_s),
         opt(s.go_time_lower_bound_s),
-        s.columns_swept,
-        opt(s.sweep_end_time_s),
+        s.sweep_words(),
         found,
         s.min_ugv_separation_m,
         s.shell_breaches,

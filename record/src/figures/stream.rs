@@ -362,7 +362,7 @@ impl Recorder for FigureRecorder {
         if self.first.is_none() {
             self.first = Some((f.ugvs.iter().map(|u| u.pos).collect(), v.goals.points.clone()));
         }
-        let at_go = self.go.is_none() && matches!(g.phase, Phase::Sweep(_) | Phase::Done);
+        let at_go = self.go.is_none() && g.phase.past_go();
         let snap = |s: &mut Option<Snapshot>, with_ugvs: bool| {
             let s = s.get_or_insert_with(|| Snapshot { tick: k, t: f.t, phi_g: g.phi_g, ugvs: Vec::new() });
             s.tick = k;

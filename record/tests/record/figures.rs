@@ -110,8 +110,10 @@ fn fig7_marks_the_four_column_switches() {
     // each UAV's path, cut where it leaves the view
     assert!(n["uav-path"] >= 3, "{n:?}");
     assert_eq!(n["legend-uav-path"], 3);
+    // numbered rings, explained beside the map with each leg's column
     for k in 1..=4 {
-        assert!(has_text(&t, &format!("C{k} > 0")), "{t:?}");
+        assert!(has_text(&t, &k.to_string()), "{t:?}");
+        assert!(t.iter().any(|s| s.starts_with(&format!("{k}: column "))), "{t:?}");
     }
 }
 

@@ -34,7 +34,7 @@ fn make(name: &str, overrides: &[&str]) -> Fixture {
     let dir = tmp(name);
     let ov: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let model = cordon_bus::args::load_model(&paper(), &ov).unwrap();
-    let mut csv = CsvLog::create(&dir, model.scenario.run.log_every).unwrap();
+    let mut csv = CsvLog::create(&dir, model.scenario.run.log_every, &model.switching).unwrap();
     let mut bin = RunBinWriter::create(&dir, &model).unwrap();
     let world = {
         let mut recs: [&mut dyn Recorder; 2] = [&mut csv, &mut bin];

@@ -66,6 +66,7 @@ fn mcap_has_magic_schemas_channels_and_simulated_time() {
     }
     assert_eq!(mission, f.ticks);
     assert!(scenes >= f.ticks / f.model.scenario.run.log_every);
-    assert_eq!(events.len(), 7, "{events:?}"); // converge, go, 3 switches, done, the detection
+    // converge, go, column 1 entered, 3 switches, done, the detection
+    assert_eq!(events.len(), 8, "{events:?}");
     assert!(summary.schemas.values().any(|s| s.name == "foxglove.SceneUpdate" && !s.data.is_empty()));
 }
