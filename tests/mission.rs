@@ -76,7 +76,9 @@ fn the_formation_is_in_shape_before_the_first_column() {
         let mut paper_lk = extra.to_vec();
         paper_lk.push("uav.entry_tolerance=inf");
         let w = mission(70, &paper_lk);
-        assert!(w.metrics.coverage[0] < 0.999, "{extra:?}: column 1 without the slowed approach");
-        assert!(w.metrics.coverage[1..].iter().all(|c| *c >= 0.999));
+        // the first leg's column, wherever the plan begins
+        let first = w.model().switching.columns[0].column as usize;
+        let low: Vec<usize> = (1..=4).filter(|&c| w.metrics.coverage[c - 1] < 0.999).collect();
+        assert_eq!(low, vec![first], "{extra:?}: only the first column without the slowed approach");
     }
 }

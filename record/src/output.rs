@@ -144,6 +144,9 @@ pub struct PlanSummary {
     pub first_heading: String,
     /// The legs: the column flown (1-based, west to east) and its heading.
     pub legs: Vec<PlanLeg>,
+    /// How far the formation's mean was at the go from the first leg's staging point
+    /// (its centreline, `uav.entry_run_up` plus half a footprint before its entry edge), m.
+    pub transit_m: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -153,9 +156,18 @@ pub struct PlanLeg {
 }
 
 impl PlanSummary {
-    pub fn new(sw: &cordon_core::switching::Switching) -> Self {
-        use cordon_core::switching::Side;
+    pub fn new(model: &Model) -> Self {
+        use cordon_core::switching::{mean, Side};
+        let sw = &model.switching;
+        // the formation at the go is where it started (UAVs are inert until then)
+        let start = cordon_core::init::uav_start(&model.scenario).map(|(p, _)| mean(p)).ok();
+        let staging = sw.columns.first().map(|l| l.staging_point(sw.run_up + 0.5 * sw.footprint));
+        let transit_m = match (start, staging) {
+            (Some(a), Some(b)) => (b - a).norm(),
+            _ => f64::NAN,
+        };
         PlanSummary {
+            transit_m,
             first_column: match sw.plan.first_column {
                 Side::West => "west",
                 Side::East => "east",
@@ -296,7 +308,7 @@ impl Summary {
             sweep_end_time_s: m.sweep_end_time_s,
             columns_swept: m.columns_swept(),
             columns_not_swept: m.columns_short().into_iter().map(|(column, coverage)| ColumnShort { column, coverage }).collect(),
-            sweep_plan: PlanSummary::new(&model.switching),
+            sweep_plan: PlanSummary::new(model),
             column_sweep_s: m.column_times.iter().map(|(a, b)| a.zip(*b).map(|(a, b)| b - a)).collect(),
             coverage: m.coverage.clone(),
             min_ugv_separation_m: m.min_ugv_separation_m,

@@ -221,6 +221,11 @@ impl World {
         }
     }
 
+    /// The model this world integrates.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
     pub fn target_pos(&self) -> V2 {
         self.target.pos
     }
