@@ -33,10 +33,11 @@ fn sets(start: &(&str, [f64; 2], [f64; 2]), seed: u64, extra: &[&str]) -> Vec<St
     s
 }
 
-/// Every start, seeds 1..=3: every leg flown in the plan's order, every column >= 99.9 %.
-fn every_column_from_every_start(law: &[&str]) {
+/// Every start, a few seeds: every leg flown in the plan's order, every column >= 99.9 %
+/// (seeds 1..20 of every start, layout and law: scripts/starts.sh).
+fn every_column_from_every_start(law: &[&str], seeds: std::ops::RangeInclusive<u64>) {
     for start in STARTS {
-        for seed in 1..=3 {
+        for seed in seeds.clone() {
             let set = sets(start, seed, law);
             let model = load_model(&paper(), &set).expect("scenario loads");
             let w = inproc::run(&model, &mut [], |_| true).expect("mission runs");
@@ -52,12 +53,15 @@ fn every_column_from_every_start(law: &[&str]) {
 
 #[test]
 fn every_column_is_swept_from_every_start_central() {
-    every_column_from_every_start(&[]);
+    every_column_from_every_start(&[], 1..=3);
 }
 
 #[test]
 fn every_column_is_swept_from_every_start_decentralised() {
-    every_column_from_every_start(&["run.decentralised=true", "ugv.controller=\"dnf\"", "uav.controller=\"local\""]);
+    every_column_from_every_start(
+        &["run.decentralised=true", "ugv.controller=\"dnf\"", "uav.controller=\"local\""],
+        1..=2,
+    );
 }
 
 /// From the north the plan begins with a southward pass, from the east with the
@@ -139,4 +143,20 @@ fn a_run_from_the_north_is_the_same_in_many_processes() {
     }
     same_bytes(&a, &b, &["agents.csv", "mission.csv"]);
     assert_eq!(summary(&b)["sweep_plan"]["first_heading"], "south");
+}
+
+/// UAVs that never see one another (`comm.uav_range` below the formation's spacing)
+/// cannot hold the line, but each flies every leg itself: no column is skipped because
+/// another UAV flew it, so each keeps at least the third a lone footprint covers.
+#[test]
+fn uavs_that_see_no_other_skip_no_column() {
+    let law = ["run.decentralised=true", "ugv.controller=\"dnf\"", "uav.controller=\"local\"", "comm.uav_range=60.0"];
+    let set = sets(&STARTS[0], 1, &law);
+    let model = load_model(&paper(), &set).expect("scenario loads");
+    let w = inproc::run(&model, &mut [], |_| true).expect("mission runs");
+    let m = &w.metrics;
+    assert!(m.sweep_end_time_s.is_some(), "the sweep ended");
+    for (k, c) in m.coverage.iter().enumerate() {
+        assert!(*c > 0.3, "column {}: {c} (skipped?) {:?}", k + 1, m.coverage);
+    }
 }

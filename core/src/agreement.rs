@@ -23,8 +23,9 @@
 //!   p / (1 - p) ticks on average); with drops the bound holds with high probability,
 //!   not surely. UGVs that hold no point (spares) relay and never call.
 //! - **The column switches**, by the UAVs: each keeps its own phase, the later of its
-//!   last one and the phase the frame carries, and advances it with the switching
-//!   automaton (`Switching::next`: staged for a leg, then C_k > 0) on the UAVs it perceives.
+//!   last one and the phase the frame carries (a later leg's sweep taken as that leg's
+//!   transit), and advances it with the switching automaton (`Switching::next`: staged
+//!   for a leg, then C_k > 0) on the UAVs it perceives.
 //!
 //! Every vehicle announces its phase with its control; the world's phase of a tick is
 //! the latest of its live vehicles' announcements (the broadcast of the go and of each
@@ -188,7 +189,13 @@ impl Agreement {
     /// A UAV's tick: its phase, advanced on the mean y of the UAVs it perceives
     /// (`perceived` includes itself, alive ones only count).
     pub fn uav(&mut self, sw: &Switching, frame_phase: Phase, perceived: impl IntoIterator<Item = Vehicle>) -> Phase {
-        self.phase = self.phase.later(frame_phase);
+        // A later leg learnt from the others begins with its transit: this UAV is staged
+        // for it and crosses it by its own position, so it never skips a column because
+        // another UAV flew it.
+        self.phase = match self.phase.later(frame_phase) {
+            Phase::Sweep(k) if self.phase != Phase::Sweep(k) => Phase::Transit(k),
+            p => p,
+        };
         if matches!(self.phase, Phase::Transit(_) | Phase::Sweep(_)) {
             let uavs: Vec<V2> = perceived.into_iter().filter(|v| v.alive).map(|v| v.pos).collect();
             // no phi_g here: the automaton never gives the go from the UAVs' side
@@ -299,5 +306,25 @@ mod tests {
         assert_eq!(s.not_yet(), 3);
         let view = UgvView { frame_phase: Phase::Sweep(2), ..view };
         assert_eq!(s.ugv(&rule, &view), Phase::Sweep(2));
+    }
+
+    /// A UAV south of the area that learns from the frame that the others sweep the
+    /// southward column 2 does not fire C_2 from where it is (it would skip column 2):
+    /// it takes column 2's transit and must be staged for it first.
+    #[test]
+    fn a_uav_never_skips_a_column_another_uav_flew() {
+        use crate::partition::{Layout, Partition};
+        use crate::switching::SweepPlan;
+        let part =
+            Partition::new(Layout::Columns { columns: 4, width: 375.0, height: 1500.0, spacing: 300.0 }).unwrap();
+        let sw = Switching::new(&part, SweepPlan::PAPER, 400.0, 1e-3, 125.0, 250.0);
+        let mut a = Agreement { not_yet: 0, phase: Phase::Sweep(1) };
+        let me = v(V2::new(sw.columns[1].centre_x, -1200.0));
+        assert!(sw.condition(2, me.pos.y) > 0.0, "the positional C_2 alone would fire here");
+        assert_eq!(a.uav(&sw, Phase::Sweep(2), [me]), Phase::Transit(2));
+        assert_eq!(a.uav(&sw, Phase::Sweep(2), [me]), Phase::Transit(2));
+        // north of the area, out of column 1's turn, it is staged for column 2
+        let north = v(V2::new(sw.columns[1].centre_x, 1200.0));
+        assert_eq!(a.uav(&sw, Phase::Sweep(2), [north]), Phase::Sweep(2));
     }
 }

@@ -307,7 +307,11 @@ impl Summary {
             go_time_lower_bound_s: m.go_time_lower_bound_s,
             sweep_end_time_s: m.sweep_end_time_s,
             columns_swept: m.columns_swept(),
-            columns_not_swept: m.columns_short().into_iter().map(|(column, coverage)| ColumnShort { column, coverage }).collect(),
+            columns_not_swept: m
+                .columns_short()
+                .into_iter()
+                .map(|(column, coverage)| ColumnShort { column, coverage })
+                .collect(),
             sweep_plan: PlanSummary::new(model),
             column_sweep_s: m.column_times.iter().map(|(a, b)| a.zip(*b).map(|(a, b)| b - a)).collect(),
             coverage: m.coverage.clone(),

@@ -81,15 +81,26 @@ pub fn svg(run: &FigureRecorder, model: &Model) -> Result<String, String> {
             Ok(())
         };
         let guard = style::GUARD.legend();
-        entry(&|a, (x, y)| a.draw(&(EmptyElement::at((x, y)) + Polygon::new(c::star(7.0), guard.filled()))).map_err(c::pe), "guard points")?;
+        entry(
+            &|a, (x, y)| {
+                a.draw(&(EmptyElement::at((x, y)) + Polygon::new(c::star(7.0), guard.filled()))).map_err(c::pe)
+            },
+            "guard points",
+        )?;
         let ugv = style::UGV.legend();
         entry(&|a, p| a.draw(&Circle::new(p, 2, ugv.filled())).map_err(c::pe), "UGVs")?;
         for u in 0..n {
             let l = style::UAV_PATHS[u % style::UAV_PATHS.len()].legend();
-            entry(&|a, (x, y)| a.draw(&PathElement::new(vec![(x - 8, y), (x + 8, y)], l.stroke_width(2))).map_err(c::pe), &format!("UAV {u}"))?;
+            entry(
+                &|a, (x, y)| a.draw(&PathElement::new(vec![(x - 8, y), (x + 8, y)], l.stroke_width(2))).map_err(c::pe),
+                &format!("UAV {u}"),
+            )?;
         }
         let ring = style::SWITCH.legend();
-        entry(&|a, p| a.draw(&Circle::new(p, 8, ring.stroke_width(2))).map_err(c::pe), "switch k: C_k > 0 (mean UAV position)")?;
+        entry(
+            &|a, p| a.draw(&Circle::new(p, 8, ring.stroke_width(2))).map_err(c::pe),
+            "switch k: C_k > 0 (mean UAV position)",
+        )?;
         let mut lines = vec!["k: leg of the sweep plan, its column".to_string()];
         for (_, k, t) in switches {
             let what = legs
