@@ -137,6 +137,42 @@ impl Check<[f64; 2]> for Interval {
     }
 }
 
+/// A point `[x, y]`, both finite and within `max`.
+pub struct Point(pub f64);
+
+pub fn point(max: f64) -> Point {
+    Point(max)
+}
+
+impl Check<[f64; 2]> for Point {
+    fn check(&self, p: &[f64; 2]) -> Result<(), String> {
+        let m = self.0;
+        if p.iter().all(|v| v.is_finite() && v.abs() <= m) {
+            Ok(())
+        } else {
+            Err(format!("{p:?}: allowed [x, y] with |value| <= {}", num(m)))
+        }
+    }
+}
+
+/// A size `[width, height]`, both in `(0, max]`.
+pub struct Size(pub f64);
+
+pub fn size(max: f64) -> Size {
+    Size(max)
+}
+
+impl Check<[f64; 2]> for Size {
+    fn check(&self, s: &[f64; 2]) -> Result<(), String> {
+        let m = self.0;
+        if s.iter().all(|v| *v > 0.0 && *v <= m) {
+            Ok(())
+        } else {
+            Err(format!("{s:?}: allowed [width, height], each in (0, {}]", num(m)))
+        }
+    }
+}
+
 /// Any custom rule: a closure returning the message.
 pub struct Rule<F>(pub F);
 

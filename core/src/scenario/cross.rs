@@ -18,7 +18,7 @@
 //!   for thousands of UGVs, or the greedy assignment sort millions of pairs.
 
 use super::check::num;
-use super::{AssignmentKind, Ctx, Layout, Scenario, ScenarioError, MAX_UGVS};
+use super::{AssignmentKind, Ctx, Layout, Scenario, ScenarioError, UavStart, UgvStart, MAX_UGVS};
 use crate::collision::Shell;
 use crate::geometry::closest_pair_within;
 use crate::partition::guard_point_count;
@@ -239,28 +239,44 @@ fn shell(c: &Ctx, group: &str, eps: f64, r: f64, l: f64) -> Result<(), ScenarioE
 
 /// Rejection sampling of the initial positions needs room.
 fn room(s: &Scenario, c: &Ctx) -> Result<(), ScenarioError> {
-    // r >= sqrt(n) eps: the eps/2-discs cover at most 1/4 of the disc, far below the
-    // 0.547 at which random sequential placement jams.
-    let need = (s.ugv.count as f64) * s.ugv.sensing_zone * s.ugv.sensing_zone;
-    if need > s.ugv.init_radius * s.ugv.init_radius {
-        return Err(c.err(
-            "ugv.init_radius",
-            format!(
-                "{} m is too small to place {} UGVs farther apart than {} m: allowed >= {:.0}",
-                s.ugv.init_radius,
-                s.ugv.count,
-                s.ugv.sensing_zone,
-                need.sqrt()
-            ),
-        ));
+    // the eps/2-discs cover at most 1/4 of the region (r >= sqrt(n) eps for a disc), far
+    // below the 0.547 at which random sequential placement jams
+    let (n, eps) = (s.ugv.count as f64, s.ugv.sensing_zone);
+    let need = n * eps * eps;
+    match s.ugv.start() {
+        UgvStart::Disc { radius, .. } if need > radius * radius => {
+            return Err(c.err(
+                "ugv.init_radius",
+                format!(
+                    "{radius} m is too small to place {} UGVs farther apart than {eps} m: allowed >= {:.0}",
+                    s.ugv.count,
+                    need.sqrt()
+                ),
+            ));
+        }
+        UgvStart::Box { size, .. } if std::f64::consts::PI * need > size[0] * size[1] => {
+            return Err(c.err(
+                "ugv.init_box",
+                format!(
+                    "{size:?} is too small to place {} UGVs farther apart than {eps} m: allowed width x height >= \
+                     pi x ugv.count x ugv.sensing_zone^2 = {:.0} m^2 (a square of {:.0} m)",
+                    s.ugv.count,
+                    std::f64::consts::PI * need,
+                    (std::f64::consts::PI * need).sqrt()
+                ),
+            ));
+        }
+        _ => {}
     }
     let u = &s.uav;
-    let box_area = (u.init_x[1] - u.init_x[0]) * (u.init_y[1] - u.init_y[0]);
-    if (u.count as f64) * 4.0 * u.sensing_zone * u.sensing_zone > box_area {
-        return Err(c.err(
-            "uav.init_x",
-            format!("the UAV box is too small to place {} UAVs farther apart than {} m", u.count, u.sensing_zone),
-        ));
+    if let UavStart::Box { x, y } = u.start() {
+        let box_area = (x[1] - x[0]) * (y[1] - y[0]);
+        if (u.count as f64) * 4.0 * u.sensing_zone * u.sensing_zone > box_area {
+            return Err(c.err(
+                "uav.init_x",
+                format!("the UAV box is too small to place {} UAVs farther apart than {} m", u.count, u.sensing_zone),
+            ));
+        }
     }
     Ok(())
 }

@@ -205,8 +205,25 @@ section! {
         go_threshold: f64 = (d::GO_THRESHOLD) => range(open(0.0), closed(1e9));
         /// Who assigns the guard points.
         assignment: AssignmentKind = (AssignmentKind::Hungarian) => any();
-        /// Initial positions uniform in this disc, m.
-        init_radius: f64 = (d::UGV_INIT_RADIUS) => range(open(0.0), closed(MAX_LEN));
+        /// The start region's centre, m (default [0, 0], none with start positions;
+        /// `super::start`).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        init_centre: Option<[f64; 2]> = (None) => opt(point(MAX_LEN));
+        /// Start positions uniform in this disc around `init_centre`, m (the default
+        /// start: 4500).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        init_radius: Option<f64> = (None) => opt(range(open(0.0), closed(MAX_LEN)));
+        /// Start positions uniform in a box `[width, height]` centred on `init_centre`
+        /// instead, m.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        init_box: Option<[f64; 2]> = (None) => opt(size(2.0 * MAX_LEN));
+        /// A CSV file of start positions (header `x,y`, one row a UGV), relative to the
+        /// scenario file's folder: read into `init_positions`, never written back.
+        #[serde(skip_serializing)]
+        init_file: Option<String> = (None) => any();
+        /// Start positions `[[x, y], ...]` by UGV number, m.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        init_positions: Option<Vec<[f64; 2]>> = (None) => any();
         /// The UGV control law, by its name in the agent crate's registry
         /// (`cordon_agent::laws`; its own keys in `[ugv.<name>]`).
         controller: String = (d::CONTROLLER.to_string()) => rule(|n: &String| law_name(n));
@@ -288,12 +305,23 @@ section! {
         gain: f64 = (d::UAV_GAIN) => range(open(0.0), closed(1e6));
         /// Limit on |w|, m/s^2; inf = none.
         max_accel: f64 = (f64::INFINITY) => range(open(0.0), closed(f64::INFINITY));
-        /// Initial position box, x, m.
-        init_x: [f64; 2] = (d::UAV_INIT_X) => interval(MAX_LEN);
-        /// Initial position box, y, m.
-        init_y: [f64; 2] = (d::UAV_INIT_Y) => interval(MAX_LEN);
-        /// Largest absolute initial velocity component, m/s.
+        /// Start position box, x, m (the default start; `super::start`).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        init_x: Option<[f64; 2]> = (None) => opt(interval(MAX_LEN));
+        /// Start position box, y, m.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        init_y: Option<[f64; 2]> = (None) => opt(interval(MAX_LEN));
+        /// Largest absolute initial velocity component, m/s (drawn velocities are
+        /// uniform within it; given ones must keep to it).
         init_speed: f64 = (d::UAV_INIT_SPEED) => range(closed(0.0), closed(1e4));
+        /// A CSV file of start positions (header `x,y` or `x,y,vx,vy`, one row a UAV),
+        /// relative to the scenario file's folder: read into `init_positions`, never
+        /// written back.
+        #[serde(skip_serializing)]
+        init_file: Option<String> = (None) => any();
+        /// Start rows `[[x, y], ...]` or `[[x, y, vx, vy], ...]` by UAV number, m and m/s.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        init_positions: Option<Vec<Vec<f64>>> = (None) => any();
         /// The UAV guidance law, by its name in the agent crate's registry
         /// (`cordon_agent::laws`; its own keys in `[uav.<name>]`).
         controller: String = (d::CONTROLLER.to_string()) => rule(|n: &String| law_name(n));

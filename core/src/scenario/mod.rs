@@ -13,6 +13,9 @@
 pub mod check;
 mod cross;
 pub mod keys;
+pub mod start;
+
+pub use start::{UavStart, UgvStart};
 
 pub use keys::{
     all_keys, defaults, law_name, Area, AssignmentKind, Comm, Layout, Nav, RawScenario, Run, Start, TargetSpec, Uav,
@@ -82,9 +85,12 @@ impl Ctx<'_> {
     }
 }
 
-/// Parse TOML text `src` read from `file` (used in messages), apply `overrides`
+/// Parse TOML text `src` read from `file` (used in messages, and the folder relative
+/// start files are read from: `ugv.init_file`, `uav.init_file`), apply `overrides`
 /// (`section.key=value`, TOML value syntax; a bare word is taken as a string) and
-/// resolve it. `stem` is the default run name.
+/// resolve it. `stem` is the default run name. An override of a start key replaces the
+/// file's start keys of another kind (`start`: `--set ugv.init_file=f.csv` on a
+/// scenario with `ugv.init_radius`).
 pub fn parse(src: &str, file: &str, stem: &str, overrides: &[String]) -> Result<Scenario, ScenarioError> {
     let ctx = Ctx { file };
     let mut table: toml::Table = src.parse().map_err(|e: toml::de::Error| {
@@ -96,6 +102,14 @@ pub fn parse(src: &str, file: &str, stem: &str, overrides: &[String]) -> Result<
             .unwrap_or_default();
         ctx.err("", format!("{at}invalid TOML: {msg}"))
     })?;
+    for o in overrides {
+        let Some((section, key)) = o.split_once('=').and_then(|(k, _)| k.trim().split_once('.')) else { continue };
+        if let Some(toml::Value::Table(t)) = table.get_mut(section) {
+            for k in start::replaced_by(section, key) {
+                t.remove(k);
+            }
+        }
+    }
     for o in overrides {
         apply_override(&mut table, o).map_err(|m| ScenarioError {
             file: "--set".into(),
@@ -178,13 +192,16 @@ fn apply_override(table: &mut toml::Table, o: &str) -> Result<(), String> {
     }
 }
 
-/// Fill in every default and check every value, key by key, then across keys.
+/// Fill in every default and check every value, key by key, then across keys. Relative
+/// start files are read from `file`'s folder.
 pub fn resolve(raw: &RawScenario, file: &str, stem: &str) -> Result<Scenario, ScenarioError> {
     let c = Ctx { file };
     let run = Run::resolve(&raw.run, &c, stem)?;
-    let ugv = Ugv::resolve(&raw.ugv, &c)?;
+    let mut ugv = Ugv::resolve(&raw.ugv, &c)?;
     let area = Area::resolve(&raw.area, &c, &ugv)?;
-    let uav = Uav::resolve(&raw.uav, &c, area.column_width)?;
+    let mut uav = Uav::resolve(&raw.uav, &c, area.column_width)?;
+    let dir = std::path::Path::new(file).parent().unwrap_or(std::path::Path::new(""));
+    start::resolve(&mut ugv, &mut uav, &c, dir)?;
     let target = TargetSpec::resolve(&raw.target, &c)?;
     let comm = Comm::resolve(&raw.comm, &c)?;
     let mut s = Scenario { run, area, ugv, uav, target, comm, laws: LawTables::new() };
