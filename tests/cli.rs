@@ -9,6 +9,10 @@ fn every_bad_scenario_exits_2_with_one_line_naming_file_and_key() {
     let mut n = 0;
     for e in fs::read_dir(&dir).expect("tests/bad") {
         let p = e.expect("entry").path();
+        // the start files beside the scenarios are read by them
+        if p.extension().is_none_or(|x| x != "toml") {
+            continue;
+        }
         let rel = p.strip_prefix(root()).expect("relative").to_string_lossy().to_string();
         for sub in ["check", "run"] {
             let out =
@@ -40,10 +44,47 @@ fn errors_name_the_key() {
         ("uav_law_table_unknown.toml", "uav.dnf"),
         ("lateral_lookahead_negative.toml", "uav.lateral_lookahead"),
         ("early_lateral_wrong_type.toml", "uav.early_lateral"),
+        ("ugv_init_file_missing.toml", "ugv.init_file"),
+        ("ugv_init_file_bad_row.toml", "ugv.init_file"),
+        ("ugv_init_file_not_finite.toml", "ugv.init_file"),
+        ("ugv_init_file_outside.toml", "ugv.init_file"),
+        ("ugv_init_file_too_close.toml", "ugv.init_file"),
+        ("ugv_init_file_count.toml", "ugv.init_file"),
+        ("ugv_init_file_bad_header.toml", "ugv.init_file"),
+        ("ugv_init_file_with_radius.toml", "ugv.init_file"),
+        ("ugv_init_file_with_positions.toml", "ugv.init_positions"),
+        ("ugv_init_positions_count.toml", "ugv.init_positions"),
+        ("ugv_init_box_too_small.toml", "ugv.init_box"),
+        ("ugv_init_box_with_radius.toml", "ugv.init_box"),
+        ("ugv_init_box_zero.toml", "ugv.init_box"),
+        ("ugv_init_centre_not_finite.toml", "ugv.init_centre"),
+        ("ugv_init_centre_too_far.toml", "ugv.init_radius"),
+        ("uav_init_file_too_close.toml", "uav.init_file"),
+        ("uav_init_file_too_fast.toml", "uav.init_file"),
+        ("uav_init_file_count.toml", "uav.init_file"),
+        ("uav_init_file_with_box.toml", "uav.init_file"),
+        ("uav_init_positions_shape.toml", "uav.init_positions"),
     ] {
         let out = cordon(&["check", &format!("tests/bad/{file}")]);
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(&format!(": {key}: ")), "{file}: {err}");
+    }
+    // a start file's refusal names the file and the line, and says what is allowed
+    for (file, says) in [
+        ("ugv_init_file_bad_row.toml", "tests/bad/ugv_start_bad_row.csv: line 3: y = \"five hundred\" is not a number"),
+        (
+            "ugv_init_file_too_close.toml",
+            "csv: line 2 (0, -500) and line 3 (150, -500) are 150 m apart: allowed > ugv.sensing_zone = 200",
+        ),
+        ("ugv_init_file_count.toml", "37 rows: allowed exactly ugv.count = 38"),
+        (
+            "uav_init_file_too_fast.toml",
+            "csv: line 3: vy = 40 is out of range: allowed [-uav.init_speed, uav.init_speed]",
+        ),
+    ] {
+        let out = cordon(&["check", &format!("tests/bad/{file}")]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(says), "{file}: {err}");
     }
     let out = cordon(&["check", "tests/bad/does_not_exist.toml"]);
     assert_eq!(out.status.code(), Some(2));
@@ -109,4 +150,48 @@ fn check_prints_the_paper_layout() {
     assert!(s.contains("guard points    38"), "{s}");
     assert!(s.contains("4 of 375.0 m"), "{s}");
     assert!(s.contains("(0 spare)"), "{s}");
+}
+
+/// A run from a start file writes the positions into resolved.toml, and resolved.toml
+/// alone (no file beside it) gives the same agents.csv.
+#[test]
+fn a_start_file_is_written_into_resolved_toml_and_reproduces_the_run() {
+    let dir = tmpdir("start-file");
+    let ugv: String = (0..38).map(|i| format!("{},-2500\n", -4625.0 + 250.0 * i as f64)).collect();
+    fs::write(dir.join("line.csv"), format!("x,y\n{ugv}")).expect("csv");
+    fs::write(dir.join("uav.csv"), "x,y,vx,vy\n-200,-4000,0,10\n0,-4000,0,10\n200,-4000,0,10\n").expect("csv");
+    let p = paper().to_string_lossy().to_string();
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    let line = format!("ugv.init_file={}", dir.join("line.csv").display());
+    let uav = format!("uav.init_file={}", dir.join("uav.csv").display());
+    let out = cordon(&[
+        "run",
+        &p,
+        "--inproc",
+        "--out",
+        &a.to_string_lossy(),
+        "--set",
+        "run.max_time=5",
+        "--set",
+        &line,
+        "--set",
+        &uav,
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let resolved = fs::read_to_string(a.join("resolved.toml")).expect("resolved.toml");
+    assert!(resolved.contains("init_positions = [[-4625.0, -2500.0], [-4375.0, -2500.0]"), "{resolved}");
+    assert!(resolved.contains("init_positions = [[-200.0, -4000.0, 0.0, 10.0]"), "{resolved}");
+    for gone in ["init_file", "init_radius", "init_centre", "init_x", "init_y"] {
+        assert!(!resolved.contains(gone), "{gone} in {resolved}");
+    }
+    // the first row of agents.csv is the start
+    let agents = fs::read_to_string(a.join("agents.csv")).expect("agents.csv");
+    assert!(agents.lines().nth(1).is_some_and(|l| l.contains("-4625")), "{}", &agents[..300.min(agents.len())]);
+    fs::remove_file(dir.join("line.csv")).expect("rm");
+    fs::remove_file(dir.join("uav.csv")).expect("rm");
+    let r = a.join("resolved.toml").to_string_lossy().to_string();
+    let out = cordon(&["run", &r, "--inproc", "--out", &b.to_string_lossy()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    cordon_testkit::same_bytes(&a, &b, &["agents.csv"]);
+    assert!(fs::read(a.join("mission.csv")).ok() == fs::read(b.join("mission.csv")).ok(), "mission.csv differs");
 }
