@@ -205,3 +205,28 @@ fn agents_started_before_the_world_are_seen_and_the_run_equals_inproc() {
     let left = leftovers(&run_id);
     assert!(left.is_empty(), "left behind: {left:?}");
 }
+
+/// A start from CSV files: every process gets the positions (the launcher hands them the
+/// resolved scenario, which carries them), and the run equals the in-process one.
+#[test]
+fn multiprocess_from_start_files_equals_inproc() {
+    let _g = serial();
+    let d = tmpdir("mps-files");
+    let ugv: String =
+        (0..38).map(|i| format!("{},{}\n", 2500.0 + 250.0 * (i % 7) as f64, 250.0 * (i / 7) as f64)).collect();
+    fs::write(d.join("depot.csv"), format!("x,y\n{ugv}")).expect("csv");
+    fs::write(d.join("uav.csv"), "x,y,vx,vy\n-200,-4000,0,10\n0,-4000,0,10\n200,-4000,0,10\n").expect("csv");
+    let sets = [
+        "--set".to_string(),
+        format!("ugv.init_file={}", d.join("depot.csv").display()),
+        "--set".to_string(),
+        format!("uav.init_file={}", d.join("uav.csv").display()),
+        "--set".to_string(),
+        "run.max_time=150".to_string(),
+    ];
+    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+    let (a, b) = (tmpdir("mps-in"), tmpdir("mps-multi"));
+    inproc(&a, &sets);
+    finish(spawn_run(&b, &sets));
+    same_csvs(&a, &b);
+}
