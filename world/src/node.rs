@@ -262,8 +262,8 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
     // Whatever happened, what was recorded so far is flushed and summarised.
     csv.finish()?;
     bin.finish(world.metrics.detection.as_ref())?;
-    let mut s =
-        Summary::new(model, &world.metrics, &world.fence_gaps(), "multiprocess", started.elapsed().as_secs_f64());
+    let gaps = world.fence_gaps();
+    let mut s = Summary::new(model, world.final_metrics(), &gaps, "multiprocess", started.elapsed().as_secs_f64());
     s.processes = Some(2 + spec.n_agents() as usize);
     match realtime {
         Some(r) => s.realtime = Some(r?),

@@ -145,6 +145,13 @@ impl World {
     }
 
     /// Guard points that no live UGV holds (the fence's gaps).
+    /// The metrics as the run ends here, also when it is cut short (an interrupt): the
+    /// coverage so far (the step fills it in only when the mission ends).
+    pub fn final_metrics(&mut self) -> &Metrics {
+        self.metrics.coverage = self.coverage.fractions();
+        &self.metrics
+    }
+
     pub fn fence_gaps(&self) -> Vec<V2> {
         self.model
             .partition

@@ -128,7 +128,7 @@ pub fn run(a: &RunArgs) -> Result<(), Exit> {
     if let Some(l) = live.as_mut() {
         recorders.push(l);
     }
-    let world = inproc::run_with(&model, &opts, &mut recorders, |w| {
+    let mut world = inproc::run_with(&model, &opts, &mut recorders, |w| {
         progress.tick(w.tick());
         !cordon_bus::process::stop_requested()
     })
@@ -137,8 +137,8 @@ pub fn run(a: &RunArgs) -> Result<(), Exit> {
     progress.finish();
     log.finish().map_err(|e| Exit::Run(e.to_string()))?;
     bin.finish(world.metrics.detection.as_ref()).map_err(|e| Exit::Run(e.to_string()))?;
-    let mut summary =
-        Summary::new(&model, &world.metrics, &world.fence_gaps(), "inproc", start.elapsed().as_secs_f64());
+    let gaps = world.fence_gaps();
+    let mut summary = Summary::new(&model, world.final_metrics(), &gaps, "inproc", start.elapsed().as_secs_f64());
     summary.interrupted = interrupted;
     summary.write(&out).map_err(|e| Exit::Run(e.to_string()))?;
     fig.set_detection(world.metrics.detection.clone());
