@@ -44,8 +44,14 @@ pub const SENSING: Mark = Mark { class: "sensing-zone", color: RGBColor(230, 140
 pub const GO: Mark = Mark { class: "go", color: RGBColor(100, 40, 150), dash: Some("2 4") };
 pub const PHI_G: Mark = mark("phi-g", 20, 110, 190);
 pub const THRESHOLD: Mark = Mark { class: "threshold", color: RGBColor(190, 30, 50), dash: Some("8 4") };
-pub const UAV_PATHS: [Mark; 3] =
-    [mark("uav-path", 214, 39, 40), mark("uav-path", 31, 119, 180), mark("uav-path", 44, 160, 44)];
+pub const UAV_PATHS: [Mark; 6] = [
+    mark("uav-path", 214, 39, 40),
+    mark("uav-path", 31, 119, 180),
+    mark("uav-path", 44, 160, 44),
+    mark("uav-path", 255, 127, 14),
+    mark("uav-path", 148, 103, 189),
+    mark("uav-path", 23, 190, 207),
+];
 pub const SWITCH: Mark = mark("switch", 0, 0, 0);
 pub const COVERED: Mark = mark("covered", 200, 230, 200);
 pub const UNCOVERED: Mark = mark("uncovered", 220, 20, 60);
@@ -73,6 +79,9 @@ pub const ALL: &[Mark] = &[
     UAV_PATHS[0],
     UAV_PATHS[1],
     UAV_PATHS[2],
+    UAV_PATHS[3],
+    UAV_PATHS[4],
+    UAV_PATHS[5],
     SWITCH,
     COVERED,
     UNCOVERED,
