@@ -56,3 +56,28 @@ fn check_json_is_one_line_scripts_can_read() {
     assert_eq!(v["run_dir"], "runs/paper-s1");
     assert_eq!(v["layout"], "columns");
 }
+
+#[test]
+fn a_bad_flag_is_named_even_where_an_earlier_run_is_in_the_way() {
+    let dir = tmpdir("rundir-flags").join("r");
+    let d = dir.to_string_lossy().to_string();
+    let first = short(&d, &[]);
+    assert!(first.status.success(), "{}", String::from_utf8_lossy(&first.stderr));
+    let p = paper().to_string_lossy().to_string();
+    for (flags, names) in [
+        (&["--threads", "2"][..], "--threads"),
+        (&["--strategy", "bogus"][..], "--strategy"),
+        (&["--fault", "ugv:1"][..], "--fault"),
+        (&["--external", "ugv:99"][..], "--external"),
+        (&["--listen", "tcp/127.0.0.1:1", "--remote", "ugv:40"][..], "--remote"),
+        (&["--listen", "tls/127.0.0.1:1", "--remote", "ugv:30"][..], "--tls-cert"),
+        (&["--clock", "wall"][..], "--clock"),
+    ] {
+        let mut args = vec!["run", &p, "--out", &d];
+        args.extend_from_slice(flags);
+        let out = cordon(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{flags:?}: {err}");
+        assert!(err.contains(names) && !err.contains("earlier run"), "{flags:?}: the flag first: {err}");
+    }
+}

@@ -96,15 +96,11 @@ pub fn run(a: &RunArgs) -> Result<(), Exit> {
     if let Some(addr) = &a.live {
         cordon_record::live::parse_addr(addr).map_err(Exit::Input)?;
     }
+    let multi = if a.inproc { None } else { Some(launch_opts(&model, &dir, a)?) };
     // the flags first: a wrong flag is named even where an earlier run is in the way
     run_dir::check(&dir, a.force).map_err(|e| Exit::Input(e.to_string()))?;
-    if !a.inproc {
-        if a.threads != 1 {
-            return Err(Exit::Input(
-                "--threads: only with --inproc (a multi-process run has a process per vehicle)".into(),
-            ));
-        }
-        return run_multiprocess(&model, &dir, a);
+    if let Some(opts) = multi {
+        return run_multiprocess(&model, &dir, &opts);
     }
     let threads = if a.threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { a.threads };
     let rd = RunDir::create(&dir, a.force).map_err(|e| Exit::Run(e.to_string()))?;
@@ -182,8 +178,14 @@ fn parse_external(z: &str, model: &Model) -> Result<cordon_core::frame::AgentId,
     Ok(agent)
 }
 
-/// The multi-process run: 1 world + 1 coordinator + one process per vehicle.
-pub fn run_multiprocess(model: &Model, dir: &Path, a: &RunArgs) -> Result<(), Exit> {
+/// The multi-process run's options from its flags, every flag checked (exit 2 for a bad
+/// one); nothing is written or started.
+fn launch_opts(model: &Model, dir: &Path, a: &RunArgs) -> Result<launch::LaunchOpts, Exit> {
+    if a.threads != 1 {
+        return Err(Exit::Input(
+            "--threads: only with --inproc (a multi-process run has a process per vehicle)".into(),
+        ));
+    }
     let (strategy, faults) = (&a.strategy, &a.fault);
     let mut world_args = a.deadlines.to_args();
     world_args.extend(a.clock.to_args());
@@ -236,7 +238,7 @@ pub fn run_multiprocess(model: &Model, dir: &Path, a: &RunArgs) -> Result<(), Ex
                 .into(),
         ));
     }
-    let opts = launch::LaunchOpts {
+    Ok(launch::LaunchOpts {
         listen,
         bin_dir,
         out: dir.to_path_buf(),
@@ -246,8 +248,12 @@ pub fn run_multiprocess(model: &Model, dir: &Path, a: &RunArgs) -> Result<(), Ex
         faults: faults.iter().filter_map(|z| parse_fault(z)).collect(),
         world_args,
         external,
-    };
-    match launch::launch(model, &opts) {
+    })
+}
+
+/// The multi-process run: 1 world + 1 coordinator + one process per vehicle.
+fn run_multiprocess(model: &Model, dir: &Path, opts: &launch::LaunchOpts) -> Result<(), Exit> {
+    match launch::launch(model, opts) {
         Ok(_) => {}
         Err(LaunchError::Interrupted) => return Err(Exit::Interrupted),
         Err(e) => return Err(Exit::Run(e.to_string())),
