@@ -6,13 +6,14 @@ use std::fs;
 #[test]
 fn every_bad_scenario_exits_2_with_one_line_naming_file_and_key() {
     let dir = root().join("tests/bad");
+    let never = tmpdir("never").join("run");
+    let never_s = never.to_string_lossy().into_owned();
     let mut n = 0;
     for e in fs::read_dir(&dir).expect("tests/bad") {
         let p = e.expect("entry").path();
         let rel = p.strip_prefix(root()).expect("relative").to_string_lossy().to_string();
         for sub in ["check", "run"] {
-            let out =
-                cordon(&[sub, &rel, "--inproc", "--out", "target/e2e/never"][..if sub == "check" { 2 } else { 5 }]);
+            let out = cordon(&[sub, &rel, "--inproc", "--out", &never_s][..if sub == "check" { 2 } else { 5 }]);
             let err = String::from_utf8_lossy(&out.stderr);
             assert_eq!(out.status.code(), Some(2), "{rel} ({sub}): {err}");
             assert_eq!(err.trim_end().lines().count(), 1, "{rel}: more than one line: {err}");
@@ -22,7 +23,7 @@ fn every_bad_scenario_exits_2_with_one_line_naming_file_and_key() {
         n += 1;
     }
     assert!(n >= 30, "the bad-input corpus has only {n} files");
-    assert!(!root().join("target/e2e/never").exists(), "a bad scenario created the output dir");
+    assert!(!never.exists(), "a bad scenario created the output dir");
 }
 
 #[test]

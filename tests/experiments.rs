@@ -92,6 +92,8 @@ fn sweep_writes_one_row_per_seed_and_an_aggregate() {
     assert_eq!(agg["detection_rate"], 1.0);
     let md = String::from_utf8_lossy(&out.stdout);
     assert!(md.contains("| paper | 5 |"), "{md}");
-    let bad = cordon(&["sweep", "scenarios/paper.toml", "--seeds", "9..2"]);
+    let never = d.join("never");
+    let bad = cordon(&["sweep", "scenarios/paper.toml", "--seeds", "9..2", "--out", &never.to_string_lossy()]);
     assert_eq!(bad.status.code(), Some(2));
+    assert!(!never.exists(), "a bad --seeds wrote nothing");
 }

@@ -105,10 +105,13 @@ fn three_shards_merged_are_the_unsharded_sweep_byte_for_byte() {
 
 #[test]
 fn bad_shard_values_exit_2_naming_the_flag() {
+    let dir = tmpdir("shard-bad").join("sweep");
+    let d = dir.to_string_lossy().to_string();
     for (v, range) in [("0/3", "1 <= I <= N"), ("4/3", "1 <= I <= N"), ("x", "1 <= I <= N"), ("1/11", "1 to 10")] {
-        let out = cordon(&["sweep", "scenarios/paper.toml", "--seeds", SEEDS, "--shard", v]);
+        let out = cordon(&["sweep", "scenarios/paper.toml", "--seeds", SEEDS, "--shard", v, "--out", &d]);
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "--shard {v}: {err}");
         assert!(err.contains("--shard") && err.contains(range), "--shard {v}: {err}");
+        assert!(!dir.exists(), "--shard {v}: nothing written");
     }
 }

@@ -2,7 +2,7 @@
 //! child process): the JSON has exactly the documented fields, and they are sane. No
 //! timing thresholds.
 
-use cordon_testkit::root;
+use cordon_testkit::{root, tmpdir};
 use std::process::Command;
 
 const BENCH: &str = env!("CARGO_BIN_EXE_cordon-bench");
@@ -27,7 +27,8 @@ fn tiny_scale_run_prints_sane_json() {
         .args(["scale", "--sizes", "60", "--procs", "0", "--ticks", "20", "--json", "--timeout-s", "60"])
         .arg("--scenario")
         .arg(&scenario)
-        .current_dir(root())
+        // whatever it writes, never into the checkout
+        .current_dir(tmpdir("bench-scale"))
         .output()
         .expect("run cordon-bench");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));

@@ -10,11 +10,16 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::{Mutex, MutexGuard};
 
-/// Path of a workspace binary (tests live in target/<profile>/deps/).
-pub fn bin(name: &str) -> PathBuf {
+/// `target/<profile>/` of this test executable (tests live in target/<profile>/deps/),
+/// wherever the target dir is (`CARGO_TARGET_DIR`).
+fn profile_dir() -> PathBuf {
     let exe = std::env::current_exe().expect("test executable path");
-    let dir = exe.parent().and_then(Path::parent).expect("target dir");
-    let p = dir.join(name);
+    exe.parent().and_then(Path::parent).expect("target dir").to_path_buf()
+}
+
+/// Path of a workspace binary.
+pub fn bin(name: &str) -> PathBuf {
+    let p = profile_dir().join(name);
     assert!(p.exists(), "{} is not built: run `cargo build --workspace` (cargo test --workspace does)", p.display());
     p
 }
@@ -29,9 +34,12 @@ pub fn paper() -> PathBuf {
     root().join("scenarios/paper.toml")
 }
 
-/// A fresh temporary directory under target/ (kept for inspection on failure).
+/// A fresh temporary directory of this test process, `e2e/<tag>-<pid>` in the target dir
+/// (kept for inspection on failure). Tests write only there: never into the checkout,
+/// which may be read-only, and never into its `runs/`, which may hold a user's runs.
 pub fn tmpdir(tag: &str) -> PathBuf {
-    let d = root().join("target").join("e2e").join(format!("{tag}-{}", std::process::id()));
+    let target = profile_dir().parent().expect("the target dir holds target/<profile>").to_path_buf();
+    let d = target.join("e2e").join(format!("{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("create temp dir");
     d
