@@ -6,8 +6,10 @@
 #   host 1: `cordon run SCENARIO --out OUT_DIR --listen tcp/127.0.0.1:PORT --remote SET`
 #           (world, coordinator, its agents, its gateway);
 #   host 2: `cordon join tcp/127.0.0.1:PORT --agents SET` in its own mount namespace
-#           (`unshare --mount`, root) with private tmpfs on /dev/shm and /tmp: no
-#           shared-memory file of one host can be seen by the other.
+#           (scripts/private-host.sh: `unshare --mount`, root) with private tmpfs on
+#           /dev/shm and /tmp: no shared-memory or temporary file of one host can be seen
+#           by the other. Of host 1's files it is given only the binaries (and the
+#           security files below), bind-mounted read-only into its /tmp.
 # SET is $CORDON_REMOTE, by default the upper half of the UGVs and the last UAV (the
 # paper: ugv:19..37,uav:2). PORT is $CORDON_PORT (default: a free one).
 # More hosts: CORDON_HOSTS=N (default 2) makes hosts 2..N, each in a mount namespace of
@@ -15,18 +17,19 @@
 # --remote pair per joining host); CORDON_REMOTE is then N-1 sets separated by ';', by
 # default the upper half of the UGVs cut into N-1 ranges, the last UAV on host N. RUN_ARGS go to
 # host 1's `cordon run` (e.g. --set run.max_time=200). Binaries from $CORDON_BIN
-# (default target/release beside this script; not under /tmp: host 2 cannot see it).
+# (default: release/ of $CARGO_TARGET_DIR, or target/release beside this script); the
+# checkout and the binaries may be anywhere (under /tmp, in a path with spaces).
 # Security (docs/hosts.md "Security"): CORDON_TLS=1 makes a throwaway CA and a
 # certificate for 127.0.0.1 with openssl and runs over tls/127.0.0.1:PORT;
 # CORDON_AUTH=1 makes a user dictionary and a password file and authenticates host 2;
-# the files are in a fresh directory under target/ (host 2 cannot see host 1's /tmp),
-# removed at the end.
+# the files are in a fresh temporary directory (given to host 2 read-only), removed at
+# the end.
 # Exit code: that of host 1's run. Host 2 says on stderr what it left in its
 # /dev/shm and /tmp (`host 2: nothing left` when no file is left; empty directories
 # such as iceoryx2's root do not count).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
-bin=${CORDON_BIN:-$here/target/release}
+bin=${CORDON_BIN:-${CARGO_TARGET_DIR:-$here/target}/release}
 usage="usage: scripts/two-hosts.sh SCENARIO OUT_DIR [SEED] [-- RUN_ARGS...]"
 scenario=${1:?$usage}
 out=${2:?$usage}
@@ -75,8 +78,7 @@ listen_sec=()
 join_sec=()
 secdir=
 if [ "${CORDON_TLS:-0}" = 1 ] || [ "${CORDON_AUTH:-0}" = 1 ]; then
-  mkdir -p "$here/target"
-  secdir=$(mktemp -d "$here/target/two-hosts-sec.XXXXXX")
+  secdir=$(mktemp -d)
 fi
 if [ "${CORDON_TLS:-0}" = 1 ]; then
   command -v openssl >/dev/null || { echo "error: CORDON_TLS=1 needs openssl" >&2; exit 2; }
@@ -90,7 +92,7 @@ if [ "${CORDON_TLS:-0}" = 1 ]; then
     -extfile "$secdir/san.ext" -out "$secdir/host.pem" 2>/dev/null
   proto=tls
   listen_sec+=(--tls-cert "$secdir/host.pem" --tls-key "$secdir/host.key")
-  join_sec+=(--tls-ca "$secdir/ca.pem")
+  join_sec+=(--tls-ca /tmp/.given/sec/ca.pem)
 fi
 if [ "${CORDON_AUTH:-0}" = 1 ]; then
   pw=$(od -An -N16 -tx1 /dev/urandom | tr -d ' \n')
@@ -98,7 +100,7 @@ if [ "${CORDON_AUTH:-0}" = 1 ]; then
   printf '%s\n' "$pw" >"$secdir/password.txt"
   chmod 600 "$secdir/users.txt" "$secdir/password.txt"
   listen_sec+=(--auth-file "$secdir/users.txt")
-  join_sec+=(--user host2 --password-file "$secdir/password.txt")
+  join_sec+=(--user host2 --password-file /tmp/.given/sec/password.txt)
 fi
 eps=()
 listen_args=()
@@ -119,16 +121,20 @@ trap cleanup EXIT INT TERM
 pids+=($!)
 host1=$!
 
-# hosts 2..N: private /dev/shm and /tmp each, then the join; what is left there is listed
+# hosts 2..N: private /dev/shm and /tmp each, given the binaries (and the security
+# files), then the join; what is left there is listed
+give=(--give "bin=$bin")
+if [ -n "$secdir" ]; then give+=(--give "sec=$secdir"); fi
+# the gateways' hop logs (docs/hosts.md "The hop log"): one directory every host writes into
+hop_env=()
+if [ -n "${CORDON_HOP_LOG:-}" ]; then
+  give+=(--share "hops=$CORDON_HOP_LOG")
+  hop_env=(CORDON_HOP_LOG=/tmp/.given/hops)
+fi
 joined=()
 for i in $(seq 0 $((joiners - 1))); do
-  unshare --mount --propagation private -- sh -c '
-    mount -t tmpfs -o mode=1777 tmpfs /dev/shm && mount -t tmpfs -o mode=1777 tmpfs /tmp || exit 2
-    h=$1 b=$2 e=$3 r=$4; shift 4
-    "$b/cordon" join "$e" --agents "$r" --timeout-s 30 "$@"; rc=$?
-    left=$(find /dev/shm /tmp -mindepth 1 ! -type d)
-    if [ -n "$left" ]; then echo "host $h: left behind: $left" >&2; else echo "host $h: nothing left" >&2; fi
-    exit $rc' "host$((i + 2))" "$((i + 2))" "$bin" "${eps[$i]}" "${remotes[$i]}" "${join_sec[@]}" &
+  bash "$here/scripts/private-host.sh" "$((i + 2))" "${give[@]}" -- env "${hop_env[@]}" \
+    /tmp/.given/bin/cordon join "${eps[$i]}" --agents "${remotes[$i]}" --timeout-s 30 "${join_sec[@]}" &
   pids+=($!)
   joined+=($!)
 done

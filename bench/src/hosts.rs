@@ -92,7 +92,7 @@ pub fn run(c: &HostsConfig) -> Result<HostsReport, BenchError> {
     }
     let local_dir = root.join("runs/bench/hosts-local");
     let two_dir = root.join("runs/bench/hosts-two");
-    // the gateways' hop logs: outside /tmp, which each host has its own of
+    // the gateways' hop logs: scripts/two-hosts.sh gives the directory to every host
     let hop_dir = root.join("runs/bench/hosts-hops");
     let mut hops = vec![Vec::new(); crate::hops::HOPS.len()];
     let seed = c.seed.to_string();
