@@ -5,6 +5,12 @@
 //! gateway that cannot reach its peer must stop within 5 s naming the endpoint. With
 //! TLS and user/password authentication the run is the same bytes; a wrong password is
 //! refused within 5 s; a foreign Zenoh peer's samples are dropped and counted.
+//!
+//! The tests that make a second host need root (`unshare --mount`, util-linux) and are
+//! ignored unless asked for (`cargo test -- --include-ignored`, as `.ci/run` does as
+//! root); asked for without root, unshare or openssl, they fail naming what is missing.
+//! The checkout may be anywhere (under /tmp, in a path with spaces, read-only with the
+//! target dir elsewhere): every host is given the binaries explicitly.
 
 use cordon_testkit::{bin, gone, leftovers, paper, processes, root, same_bytes, serial, tmpdir};
 use std::path::{Path, PathBuf};
@@ -16,9 +22,22 @@ const SEED: &str = "3";
 /// Shorter than the paper's 1200 s, past the go (~350 s) and into the sweep.
 const MAX_TIME: &str = "run.max_time=450";
 
-fn is_root() -> bool {
+/// What making a second host needs: root and `unshare` (a failed assertion says which).
+fn needs_a_second_host() {
     // SAFETY: geteuid has no preconditions.
-    unsafe { libc::geteuid() == 0 }
+    let root = unsafe { libc::geteuid() == 0 };
+    assert!(root, "needs root: the second host is made with `unshare --mount` (run the ignored tests as root)");
+    let unshare = Command::new("unshare").arg("--version").output();
+    assert!(
+        unshare.is_ok_and(|o| o.status.success()),
+        "needs unshare: install util-linux (apt-get install util-linux)"
+    );
+}
+
+/// The TLS test makes its certificates with openssl.
+fn needs_openssl() {
+    let openssl = Command::new("openssl").arg("version").output();
+    assert!(openssl.is_ok_and(|o| o.status.success()), "needs openssl: install it (apt-get install openssl)");
 }
 
 /// Every descendant of `pid` now.
@@ -136,11 +155,13 @@ fn assert_equal_and_clean_on(
 }
 
 #[test]
+#[ignore = "needs root and unshare (util-linux)"]
 fn two_hosts_equal_one_host_and_leave_nothing() {
     hosts_equal_one_host(2);
 }
 
 #[test]
+#[ignore = "needs root and unshare (util-linux)"]
 fn three_hosts_equal_one_host_and_leave_nothing() {
     // host 2: ugv:19..27, host 3: ugv:28..37 and uav:2 (the script's split for 3 hosts)
     hosts_equal_one_host(3);
@@ -149,10 +170,7 @@ fn three_hosts_equal_one_host_and_leave_nothing() {
 /// `scripts/two-hosts.sh` with CORDON_HOSTS=`hosts`: the single-host bytes, a home and an
 /// away gateway per joining host, nothing left on any host.
 fn hosts_equal_one_host(hosts: usize) {
-    if !is_root() {
-        eprintln!("skipped: unshare --mount needs root");
-        return;
-    }
+    needs_a_second_host();
     let _g = serial();
     one_host();
     let dir = tmpdir(&format!("hosts-{hosts}")).join("run");
@@ -165,15 +183,10 @@ fn hosts_equal_one_host(hosts: usize) {
 }
 
 #[test]
+#[ignore = "needs root, unshare (util-linux) and openssl"]
 fn over_tls_with_a_password_two_hosts_equal_one_host() {
-    if !is_root() {
-        eprintln!("skipped: unshare --mount needs root");
-        return;
-    }
-    if Command::new("openssl").arg("version").output().is_err() {
-        eprintln!("skipped: no openssl to make the test's certificates");
-        return;
-    }
+    needs_a_second_host();
+    needs_openssl();
     let _g = serial();
     one_host();
     let two = tmpdir("hosts-tls").join("run");
@@ -194,11 +207,9 @@ fn over_tls_with_a_password_two_hosts_equal_one_host() {
 }
 
 #[test]
+#[ignore = "needs root and unshare (util-linux)"]
 fn a_foreign_zenoh_peer_is_dropped_counted_and_changes_nothing() {
-    if !is_root() {
-        eprintln!("skipped: unshare --mount needs root");
-        return;
-    }
+    needs_a_second_host();
     let _g = serial();
     one_host();
     let two = tmpdir("hosts-rogue").join("run");
@@ -246,8 +257,11 @@ fn a_gateway_that_cannot_reach_its_peer_stops_within_5_s_naming_it() {
 
 #[test]
 fn bad_split_arguments_are_refused_with_exit_2() {
+    let never = tmpdir("hosts-split").join("run");
     let out = Command::new(bin("cordon"))
         .args(["run", &paper().to_string_lossy(), "--listen", "tcp/127.0.0.1:1", "--remote", "ugv:40"])
+        .arg("--out")
+        .arg(&never)
         .current_dir(root())
         .output()
         .expect("cordon run");
@@ -256,6 +270,8 @@ fn bad_split_arguments_are_refused_with_exit_2() {
     let out = Command::new(bin("cordon"))
         .args(["run", &paper().to_string_lossy(), "--listen", "tcp/127.0.0.1:1", "--remote", "ugv:30..37"])
         .args(["--set", "ugv.assignment=auction"])
+        .arg("--out")
+        .arg(&never)
         .current_dir(root())
         .output()
         .expect("cordon run");
@@ -289,6 +305,8 @@ fn bad_split_arguments_are_refused_with_exit_2() {
         let out = Command::new(bin("cordon"))
             .args(["run", &paper().to_string_lossy()])
             .args(args)
+            .arg("--out")
+            .arg(&never)
             .current_dir(root())
             .output()
             .expect("cordon run");
@@ -296,6 +314,7 @@ fn bad_split_arguments_are_refused_with_exit_2() {
         assert_eq!(out.status.code(), Some(2), "{err}");
         assert!(err.contains(names), "{args:?}: {err}");
     }
+    assert!(!never.exists(), "a refused run wrote its directory");
     let out = Command::new(bin("cordon")).args(["join", "udp/x", "--agents", "ugv:0"]).output().expect("join");
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
 }
@@ -306,11 +325,13 @@ fn cmdline_has(pid: u32, word: &str) -> bool {
 }
 
 #[test]
+#[ignore = "needs root and unshare (util-linux)"]
 fn a_killed_gateway_makes_its_agents_lost_and_spares_take_their_points() {
     killed_gateway(2, "ugv:30..37", "ugv:30..37", 51);
 }
 
 #[test]
+#[ignore = "needs root and unshare (util-linux)"]
 fn over_three_hosts_a_killed_gateway_loses_only_its_own_hosts_agents() {
     // host 2 keeps ugv 20..29 going; host 3's gateway dies
     killed_gateway(3, "ugv:20..29;ugv:30..37", "ugv:30..37", 51);
@@ -321,10 +342,7 @@ fn over_three_hosts_a_killed_gateway_loses_only_its_own_hosts_agents() {
 /// lost, spares take their points, the mission goes on to its end, nothing is left on
 /// any host. `procs`: the agents of all hosts.
 fn killed_gateway(hosts: usize, remote: &str, killed: &str, procs: usize) {
-    if !is_root() {
-        eprintln!("skipped: unshare --mount needs root");
-        return;
-    }
+    needs_a_second_host();
     let _g = serial();
     let dir = tmpdir(&format!("hosts-kill{hosts}")).join("run");
     let run_id = format!("hosts-kill{hosts}-{}", std::process::id());
@@ -399,8 +417,10 @@ fn cordon_err(args: &[&str]) -> (Option<i32>, String) {
 #[test]
 fn bad_security_flags_are_refused_with_exit_2_naming_the_flag_and_the_file() {
     let paper = paper().to_string_lossy().into_owned();
+    let dir = tmpdir("hosts-flags");
+    let never = dir.join("run").to_string_lossy().into_owned();
     let run = |extra: &[&str]| {
-        let mut a = vec!["run", &paper, "--listen", "tls/127.0.0.1:1", "--remote", "ugv:30..37"];
+        let mut a = vec!["run", &paper, "--out", &never, "--listen", "tls/127.0.0.1:1", "--remote", "ugv:30..37"];
         a.extend_from_slice(extra);
         cordon_err(&a)
     };
@@ -410,12 +430,13 @@ fn bad_security_flags_are_refused_with_exit_2_naming_the_flag_and_the_file() {
     let (code, err) = run(&["--tls-cert", "/nonexistent/host.pem", "--tls-key", "/nonexistent/host.key"]);
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("--tls-cert /nonexistent/host.pem: cannot read"), "{err}");
-    let dir = tmpdir("hosts-flags");
     let empty = dir.join("users.txt");
     std::fs::write(&empty, "\n").expect("write");
     let (code, err) = cordon_err(&[
         "run",
         &paper,
+        "--out",
+        &never,
         "--listen",
         "tcp/127.0.0.1:1",
         "--remote",
@@ -440,6 +461,7 @@ fn bad_security_flags_are_refused_with_exit_2_naming_the_flag_and_the_file() {
     ]);
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("--password-file /nonexistent/pw: cannot read"), "{err}");
+    assert!(!dir.join("run").exists(), "a refused run wrote its directory");
 }
 
 #[test]
@@ -488,11 +510,9 @@ fn a_wrong_password_is_refused_within_5_s_naming_the_endpoint() {
 }
 
 #[test]
+#[ignore = "needs root and unshare (util-linux)"]
 fn each_hosts_share_started_by_hand_with_launch_sh_equals_one_host() {
-    if !is_root() {
-        eprintln!("skipped: unshare --mount needs root");
-        return;
-    }
+    needs_a_second_host();
     let _g = serial();
     let one = tmpdir("hosts-hand-one");
     let out = Command::new(bin("cordon"))
@@ -519,18 +539,17 @@ fn each_hosts_share_started_by_hand_with_launch_sh_equals_one_host() {
         .stderr(Stdio::piped())
         .spawn()
         .expect("launch.sh, host 1");
-    // host 2: private /dev/shm and /tmp, its share by hand; what is left there is listed
-    let script = r#"mount -t tmpfs -o mode=1777 tmpfs /dev/shm && mount -t tmpfs -o mode=1777 tmpfs /tmp || exit 2
-        bash "$1" --join "$2" "$3"; rc=$?
-        left=$(find /dev/shm /tmp -mindepth 1 ! -type d)
-        [ -z "$left" ] || { echo "host 2 left: $left" >&2; exit 3; }
-        exit $rc"#;
-    let host2 = Command::new("unshare")
-        .args(["--mount", "--propagation", "private", "--", "sh", "-c", script, "host2"])
-        .arg(root().join("scripts/launch.sh"))
-        .arg(&ep)
-        .arg(remote)
-        .env("CORDON_BIN", &bin_dir)
+    // host 2: private /dev/shm and /tmp, given the binaries and the scripts, its share by
+    // hand; what is left there is listed
+    let host2 = Command::new("bash")
+        .arg(root().join("scripts/private-host.sh"))
+        .arg("2")
+        .arg("--give")
+        .arg(given("bin", &bin_dir))
+        .arg("--give")
+        .arg(given("scripts", &root().join("scripts")))
+        .args(["--", "bash", "/tmp/.given/scripts/launch.sh", "--join", &ep, remote])
+        .env("CORDON_BIN", "/tmp/.given/bin")
         .current_dir(root())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -538,7 +557,16 @@ fn each_hosts_share_started_by_hand_with_launch_sh_equals_one_host() {
         .expect("launch.sh --join, host 2");
     let (o1, o2) = (host1.wait_with_output().expect("host 1"), host2.wait_with_output().expect("host 2"));
     assert!(o1.status.success(), "host 1: {}", String::from_utf8_lossy(&o1.stderr));
-    assert!(o2.status.success(), "host 2: {}", String::from_utf8_lossy(&o2.stderr));
+    let err2 = String::from_utf8_lossy(&o2.stderr);
+    assert!(o2.status.success(), "host 2: {err2}");
+    assert!(err2.contains("host 2: nothing left"), "host 2 left files: {err2}");
     assert!(String::from_utf8_lossy(&o2.stdout).contains("gateway and 20 agents done"));
     same_bytes(&one, &two, &["agents.csv", "mission.csv"]);
+}
+
+/// `NAME=DIR`, an argument of `scripts/private-host.sh --give`.
+fn given(name: &str, dir: &Path) -> std::ffi::OsString {
+    let mut a = std::ffi::OsString::from(format!("{name}="));
+    a.push(dir);
+    a
 }
