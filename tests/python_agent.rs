@@ -4,9 +4,12 @@
 //! run's byte for byte: the example evaluates exp and log with the C library (as Rust's
 //! f64::exp / ln do) and sums in the Rust order, so the bound between the two is zero.
 //!
-//! Needs the virtual environment `.venv` (`.ci/run` creates it:
-//! `python3 -m venv .venv && .venv/bin/pip install -r python/requirements.txt`); without it
-//! the test says so and passes without running.
+//! The tests that run Python need iceoryx2's bindings and numpy: the virtual environment
+//! `.venv` of the checkout (`.ci/run` creates it: `python3 -m venv .venv &&
+//! .venv/bin/pip install -r python/requirements.txt`), or the Python of `$CORDON_PYTHON`
+//! (a read-only checkout). They are ignored unless asked for (`cargo test --
+//! --include-ignored`, as `.ci/run` does); asked for without that Python, they fail
+//! saying what to install.
 
 use cordon_testkit::{bin, gone, leftovers, paper, root, serial, summary, tmpdir};
 use std::fs;
@@ -14,16 +17,22 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn python() -> Option<PathBuf> {
-    let p = root().join(".venv/bin/python");
-    let ok = p.exists()
-        && Command::new(&p)
-            .args(["-c", "import iceoryx2, numpy"])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .status()
-            .is_ok_and(|s| s.success());
-    ok.then_some(p)
+/// The Python with iceoryx2 and numpy (a failed assertion says what to install).
+fn python() -> PathBuf {
+    let p = std::env::var_os("CORDON_PYTHON").map_or_else(|| root().join(".venv/bin/python"), PathBuf::from);
+    let ok = Command::new(&p)
+        .args(["-c", "import iceoryx2, numpy"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    assert!(
+        ok,
+        "needs {} with iceoryx2 and numpy: python3 -m venv .venv && .venv/bin/pip install -r python/requirements.txt \
+         (or CORDON_PYTHON=a python that has them)",
+        p.display()
+    );
+    p
 }
 
 /// Kills a child we started, by its pid, if it is still there (a failing test never
@@ -48,15 +57,14 @@ fn run_args(dir: &Path, run_id: &str) -> Vec<String> {
 }
 
 #[test]
+#[ignore = "needs .venv (python/requirements.txt) or $CORDON_PYTHON"]
 fn a_python_ugv_joins_the_paper_run_and_changes_no_bit() {
-    let Some(py) = python() else {
-        eprintln!("SKIPPED: no .venv with iceoryx2 and numpy (python3 -m venv .venv && .venv/bin/pip install -r python/requirements.txt)");
-        return;
-    };
+    let py = python();
     let _g = serial();
     let rust = tmpdir("py-rust");
     let mixed = tmpdir("py-mixed");
-    let rust_run = Command::new(bin("cordon")).args(run_args(&rust, "py-rust")).current_dir(root()).output();
+    let rust_id = format!("py-rust-{}", std::process::id());
+    let rust_run = Command::new(bin("cordon")).args(run_args(&rust, &rust_id)).current_dir(root()).output();
     let rust_run = rust_run.expect("spawn cordon");
     assert!(rust_run.status.success(), "{}", String::from_utf8_lossy(&rust_run.stderr));
 
@@ -78,6 +86,8 @@ fn a_python_ugv_joins_the_paper_run_and_changes_no_bit() {
         .arg(paper())
         .args(["--id", "7", "--stats"])
         .arg(&stats)
+        // nothing written into the checkout
+        .env("PYTHONDONTWRITEBYTECODE", "1")
         .current_dir(root())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -148,16 +158,19 @@ fn external_names_a_bad_vehicle_and_the_ready_timeout_names_a_missing_one() {
 }
 
 #[test]
+#[ignore = "needs .venv (python/requirements.txt) or $CORDON_PYTHON"]
 fn the_python_structures_are_the_documented_layouts() {
-    let Some(py) = python() else {
-        eprintln!("SKIPPED: no .venv with iceoryx2 and numpy (see the module docs)");
-        return;
-    };
+    let py = python();
     // the Rust side of the same tables: bus/src/protocol_doc.rs
     let script = "import sys; sys.path.insert(0, 'python'); from cordon_agent import wire; \
                   d = wire.check_doc(open('docs/protocol.md', encoding='utf-8').read()); \
                   print('\\n'.join(d)); sys.exit(1 if d else 0)";
-    let out = Command::new(py).args(["-c", script]).current_dir(root()).output().expect("run python");
+    let out = Command::new(py)
+        .args(["-c", script])
+        .env("PYTHONDONTWRITEBYTECODE", "1")
+        .current_dir(root())
+        .output()
+        .expect("run python");
     assert!(
         out.status.success(),
         "python/cordon_agent/wire.py differs from docs/protocol.md:\n{}{}",
