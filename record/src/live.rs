@@ -55,6 +55,8 @@ impl LiveRecorder {
     pub const MIN_INTERVAL: Duration = Duration::from_millis(50);
     /// Messages queued per client before the oldest are dropped (a stalled client).
     const BACKLOG: usize = 256;
+    /// The longest wait for the server's shutdown at the end of a run.
+    const STOP_WAIT: Duration = Duration::from_secs(2);
 
     /// Starts the server on `addr` (`HOST:PORT`) for a run of `model`.
     pub fn start(addr: &str, model: &Model) -> Result<Self, RecordError> {
@@ -88,10 +90,18 @@ impl LiveRecorder {
         self.server.as_ref().map_or(0, WebSocketServerHandle::port)
     }
 
-    /// Stops the server (the clients are disconnected).
+    /// Stops the server (the clients are disconnected). A client that stopped reading can
+    /// hold the server's shutdown for ever: it is waited for [`Self::STOP_WAIT`] at most, then
+    /// left to the end of the process.
     pub fn stop(&mut self) {
         if let Some(s) = self.server.take() {
-            s.stop().wait_blocking();
+            let shutdown = s.stop();
+            let (done, stopped) = std::sync::mpsc::channel();
+            std::thread::spawn(move || {
+                shutdown.wait_blocking();
+                let _ = done.send(());
+            });
+            let _ = stopped.recv_timeout(Self::STOP_WAIT);
         }
     }
 }
