@@ -7,6 +7,9 @@
 # LAWS_ONLY=1: print only the control-laws section (docs/experiments.md, "Control laws").
 # COVERAGE_ONLY=1: print only the sweep-coverage section ("Sweep coverage", seeds
 # COVERAGE_SEEDS, default 1..20).
+# The sections it does not write ("Sweeps from any start": scripts/starts.sh and
+# scripts/ugv-starts.sh; "Real time"; "swarm-10k") are kept by hand: copy them over after
+# a regeneration.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 cd "$here"
