@@ -17,6 +17,9 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 pub const FILE: &str = "fig7_uav_paths.svg";
 
+/// Draws one legend sample at a pixel of the panel.
+type Glyph<'a> = dyn Fn(&DrawingArea<SVGBackend, Shift>, (i32, i32)) -> Result<(), String> + 'a;
+
 /// Width of the panel beside the map that holds the legend and the switch list, px.
 const PANEL_PX: u32 = 300;
 
@@ -72,9 +75,7 @@ pub fn svg(run: &FigureRecorder, model: &Model) -> Result<String, String> {
         // The legend in the panel, off the map.
         let font = c::label_font().pos(Pos::new(HPos::Left, VPos::Center));
         let mut y = 30;
-        let mut entry = |glyph: &dyn Fn(&DrawingArea<SVGBackend, Shift>, (i32, i32)) -> Result<(), String>,
-                         label: &str|
-         -> Result<(), String> {
+        let mut entry = |glyph: &Glyph, label: &str| -> Result<(), String> {
             glyph(&panel, (16, y))?;
             panel.draw(&Text::new(label.to_string(), (36, y), font.clone())).map_err(c::pe)?;
             y += 22;
