@@ -2,6 +2,12 @@
 //! server on exactly the address given, serving the channels of run.mcap (`/scene`,
 //! `/mission`, `/events`, `crate::mcap_export`) in simulated time as the ticks go.
 //!
+//! One server, every Foxglove client: the subprotocols `foxglove.sdk.v1` / `v1.1` (the
+//! Foxglove SDK's, the app) and `foxglove.websocket.v1` (the same protocol under its
+//! earlier name: `@foxglove/ws-protocol`, Lichtblick). The Foxglove server listens on
+//! an internal loopback port; the listener on the address given ([`front`]) passes each
+//! connection to it, renaming the earlier subprotocol on the way in and out.
+//!
 //! Rate-limited for the eye, on the wall clock: a scene update and a mission message at
 //! most every [`LiveRecorder::MIN_INTERVAL`] (and at every phase change and new goal set),
 //! every event as it happens. The wall clock decides only what is sent, never what is
@@ -9,13 +15,22 @@
 //! blocks: each client has a bounded queue whose oldest messages are dropped when a
 //! client stalls (foxglove's `message_backlog_size`), so a viewer never slows the run.
 
+mod front;
+
+use std::io;
+use std::net::SocketAddr;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use cordon_core::frame::Goals;
 use cordon_core::model::Model;
 use cordon_core::switching::Phase;
-use foxglove::{Context, WebSocketServer, WebSocketServerHandle};
+use foxglove::websocket::{ChannelView, Client, ServerListener};
+use foxglove::{Context, FoxgloveError, WebSocketServer, WebSocketServerHandle};
+use tokio::runtime::Runtime;
+use tokio::sync::watch;
+use tokio::task::JoinHandle;
 
 use crate::detection::Tracker;
 use crate::error::RecordError;
@@ -36,10 +51,58 @@ pub fn parse_addr(addr: &str) -> Result<(String, u16), String> {
     Ok((host.to_string(), port))
 }
 
+/// Why the live view could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum LiveError {
+    /// Not `HOST:PORT`.
+    #[error("{0}")]
+    Address(String),
+    /// The live view's tokio runtime could not be built.
+    #[error("--live: the runtime of the live view: {0}")]
+    Runtime(#[source] io::Error),
+    /// The address given could not be listened on.
+    #[error("--live {addr}: {source}")]
+    Bind {
+        addr: String,
+        #[source]
+        source: io::Error,
+    },
+    /// The channels or the internal Foxglove server could not be made.
+    #[error("--live: {what}: {source}")]
+    Foxglove {
+        what: &'static str,
+        #[source]
+        source: FoxgloveError,
+    },
+}
+
+/// Raised when a client subscribes to `/scene`: the next scene update carries the
+/// entities that change rarely (columns, guard points, goals), which that client has
+/// not seen.
+struct SceneSubscribed(Arc<AtomicBool>);
+
+impl ServerListener for SceneSubscribed {
+    fn on_subscribe(&self, _client: Client, channel: ChannelView) {
+        if channel.topic() == "/scene" {
+            self.0.store(true, Ordering::Release);
+        }
+    }
+}
+
+/// The running server: its runtime, the Foxglove server behind, the front listener.
+struct Serving {
+    runtime: Runtime,
+    server: WebSocketServerHandle,
+    front: JoinHandle<()>,
+    stop: watch::Sender<bool>,
+    addr: SocketAddr,
+}
+
 /// Streams the ticks to the clients of its WebSocket server (a [`Recorder`]).
 pub struct LiveRecorder {
     ch: Channels,
-    server: Option<WebSocketServerHandle>,
+    serving: Option<Serving>,
+    scene_subscribed: Arc<AtomicBool>,
     model: Model,
     goals: Goals,
     goal_sets: usize,
@@ -57,21 +120,41 @@ impl LiveRecorder {
     const BACKLOG: usize = 256;
 
     /// Starts the server on `addr` (`HOST:PORT`) for a run of `model`.
-    pub fn start(addr: &str, model: &Model) -> Result<Self, RecordError> {
-        let (host, port) = parse_addr(addr).map_err(|why| RecordError::Encode { what: "--live".into(), why })?;
+    pub fn start(addr: &str, model: &Model) -> Result<Self, LiveError> {
+        let (host, port) = parse_addr(addr).map_err(LiveError::Address)?;
+        let runtime = tokio::runtime::Builder::new_multi_thread()
+            .thread_name("cordon-live")
+            .enable_all()
+            .build()
+            .map_err(LiveError::Runtime)?;
         let ctx = Context::new();
-        let ch = Channels::new(Arc::clone(&ctx))
-            .map_err(|e| RecordError::Encode { what: "live channels".into(), why: e.to_string() })?;
-        let server = WebSocketServer::new()
-            .name(format!("cordon {}-s{}", model.scenario.run.name, model.scenario.run.seed))
-            .bind(host, port)
-            .context(&ctx)
-            .message_backlog_size(Self::BACKLOG)
-            .start_blocking()
-            .map_err(|e| RecordError::Encode { what: format!("--live {addr}"), why: e.to_string() })?;
+        let ch = Channels::new(Arc::clone(&ctx)).map_err(|source| LiveError::Foxglove { what: "channels", source })?;
+        let scene_subscribed = Arc::new(AtomicBool::new(false));
+        let listener = Arc::new(SceneSubscribed(Arc::clone(&scene_subscribed)));
+        let serving = runtime.block_on(async {
+            let door = tokio::net::TcpListener::bind((host.as_str(), port))
+                .await
+                .map_err(|source| LiveError::Bind { addr: addr.to_string(), source })?;
+            let at = door.local_addr().map_err(|source| LiveError::Bind { addr: addr.to_string(), source })?;
+            let server = WebSocketServer::new()
+                .name(format!("cordon {}-s{}", model.scenario.run.name, model.scenario.run.seed))
+                .bind("127.0.0.1", 0)
+                .context(&ctx)
+                .message_backlog_size(Self::BACKLOG)
+                .listener(listener)
+                .start()
+                .await
+                .map_err(|source| LiveError::Foxglove { what: "the Foxglove server", source })?;
+            let inner = SocketAddr::from(([127, 0, 0, 1], server.port()));
+            let (stop, stopped) = watch::channel(false);
+            let front = tokio::spawn(front::accept(door, inner, stopped));
+            Ok::<_, LiveError>((server, front, stop, at))
+        })?;
+        let (server, front, stop, addr) = serving;
         Ok(LiveRecorder {
             ch,
-            server: Some(server),
+            serving: Some(Serving { runtime, server, front, stop, addr }),
+            scene_subscribed,
             model: model.clone(),
             goals: Goals { generation: 0, points: Vec::new() },
             goal_sets: 0,
@@ -85,13 +168,17 @@ impl LiveRecorder {
 
     /// The port the server listens on (the one given, or the one chosen for port 0).
     pub fn port(&self) -> u16 {
-        self.server.as_ref().map_or(0, WebSocketServerHandle::port)
+        self.serving.as_ref().map_or(0, |s| s.addr.port())
     }
 
-    /// Stops the server (the clients are disconnected).
+    /// Stops the server: the Foxglove server closes its clients, the front listener
+    /// gives their connections a moment to pass that on, then everything ends.
     pub fn stop(&mut self) {
-        if let Some(s) = self.server.take() {
-            s.stop().wait_blocking();
+        if let Some(s) = self.serving.take() {
+            s.server.stop().wait_blocking();
+            let _ = s.stop.send(true);
+            let _ = s.runtime.block_on(s.front);
+            s.runtime.shutdown_timeout(Duration::from_secs(1));
         }
     }
 }
@@ -120,6 +207,9 @@ impl Recorder for LiveRecorder {
                 self.ch.event(v.frame.t, m);
             }
             self.last_phase = Some(v.globals.phase);
+        }
+        if self.scene_subscribed.swap(false, Ordering::Acquire) {
+            self.sent_goals = usize::MAX; // a new viewer: the rare entities again, now
         }
         let now = Instant::now();
         let due = self.last_sent.is_none_or(|t| now.duration_since(t) >= Self::MIN_INTERVAL);

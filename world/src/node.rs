@@ -52,6 +52,9 @@ pub enum NodeError {
     Record(#[from] RecordError),
     #[error("world: {0}")]
     Init(#[from] InitError),
+    /// The live view did not start (`LiveError`, as text: this error is `Clone`).
+    #[error("world: {0}")]
+    Live(String),
     #[error("world: interrupted (SIGINT / SIGTERM) before every process came up")]
     Interrupted,
 }
@@ -155,7 +158,12 @@ pub fn run(model: &Model, spec: &BusSpec, opts: &Options) -> Result<Summary, Nod
     let fleet = model.fleet();
     install_signal_handlers();
     // the viewer's server first: a client may connect while the processes come up
-    let mut live = opts.live.as_deref().map(|addr| LiveRecorder::start(addr, model)).transpose()?;
+    let mut live = opts
+        .live
+        .as_deref()
+        .map(|addr| LiveRecorder::start(addr, model))
+        .transpose()
+        .map_err(|e| NodeError::Live(e.to_string()))?;
     let mut port = WorldPort::new(spec)?;
     port.announce_ready()?;
     let report = port.wait_ready(true, Instant::now() + d.ready)?;
