@@ -1,7 +1,8 @@
 //! `cordon bench live`: the cost of `cordon run --live` on the tick. The scenario's
 //! mission as real processes, alternating in one session: without `--live`, and with
-//! `--live` and a Foxglove WebSocket client (subprotocol `foxglove.sdk.v1`) subscribed to
-//! every channel and reading all it gets. Tick latency as the world measures it
+//! `--live` and a Foxglove WebSocket client (subprotocol `foxglove.sdk.v1`, or
+//! `foxglove.websocket.v1` through cordon's front listener) subscribed to every channel
+//! and reading all it gets. Tick latency as the world measures it
 //! (summary.json `tick_latency_us`).
 
 use std::net::TcpStream;
@@ -38,17 +39,23 @@ fn io(op: &str, e: impl std::fmt::Display) -> BenchError {
 }
 
 /// Subscribes to every advertised channel and reads until the server goes away.
-fn client(port: u16) -> Result<u64, BenchError> {
+fn client(port: u16, subprotocol: &str) -> Result<u64, BenchError> {
     let end = Instant::now() + Duration::from_secs(60);
     let (mut ws, _) = loop {
         let mut req = format!("ws://127.0.0.1:{port}").into_client_request().map_err(|e| io("request", e))?;
-        let proto = "foxglove.sdk.v1".parse().map_err(|e| io("header", e))?;
+        let proto = subprotocol.parse().map_err(|e| io("header", e))?;
         req.headers_mut().insert("Sec-WebSocket-Protocol", proto);
         match TcpStream::connect(("127.0.0.1", port))
             .map_err(|e| e.to_string())
             .and_then(|s| tungstenite::client::client(req, s).map_err(|e| e.to_string()))
         {
-            Ok(c) => break c,
+            Ok((ws, resp)) => {
+                let got = resp.headers().get("Sec-WebSocket-Protocol").and_then(|v| v.to_str().ok());
+                if got != Some(subprotocol) {
+                    return Err(io("negotiate", format!("offered {subprotocol}, got {got:?}")));
+                }
+                break (ws, resp);
+            }
             Err(_) if Instant::now() < end => std::thread::sleep(Duration::from_millis(20)),
             Err(e) => return Err(io("connect to the live server", e)),
         }
@@ -79,10 +86,10 @@ fn client(port: u16) -> Result<u64, BenchError> {
     Ok(n)
 }
 
-fn one(bin: &Path, scenario: &Path, seed: u64, dir: &Path, live: bool) -> Result<LiveRun, BenchError> {
+fn one(bin: &Path, scenario: &Path, seed: u64, dir: &Path, live: Option<&str>) -> Result<LiveRun, BenchError> {
     let mut cmd = Command::new(bin.join("cordon"));
     cmd.arg("run").arg(scenario).args(["--seed", &seed.to_string(), "--force", "--out"]).arg(dir);
-    let port = if live {
+    let port = if live.is_some() {
         let port = std::net::TcpListener::bind("127.0.0.1:0")
             .and_then(|l| l.local_addr())
             .map_err(|e| io("a free port", e))?
@@ -93,7 +100,8 @@ fn one(bin: &Path, scenario: &Path, seed: u64, dir: &Path, live: bool) -> Result
         None
     };
     let child = cmd.stdout(Stdio::null()).stderr(Stdio::piped()).spawn().map_err(|e| io("start cordon run", e))?;
-    let reader = port.map(|p| std::thread::spawn(move || client(p)));
+    let proto = live.unwrap_or_default().to_string();
+    let reader = port.map(|p| std::thread::spawn(move || client(p, &proto)));
     let out = child.wait_with_output().map_err(|e| io("wait for cordon run", e))?;
     let messages = match reader.map(|r| r.join()) {
         Some(Ok(r)) => r?,
@@ -110,18 +118,18 @@ fn one(bin: &Path, scenario: &Path, seed: u64, dir: &Path, live: bool) -> Result
     Ok(LiveRun { p50: l.p50, p99: l.p99, messages })
 }
 
-/// `rounds` pairs, the order alternating.
-pub fn run(scenario: &Path, seed: u64, rounds: u32) -> Result<LiveReport, BenchError> {
+/// `rounds` pairs, the order alternating; the client offers `subprotocol`.
+pub fn run(scenario: &Path, seed: u64, rounds: u32, subprotocol: &str) -> Result<LiveReport, BenchError> {
     let bin = crate::paper::bin_dir()?;
     let dir: PathBuf = std::env::temp_dir().join(format!("cordon-bench-live-{}", std::process::id()));
     let mut out = Vec::new();
     for r in 0..rounds {
         let (a, b) = if r % 2 == 0 {
-            let a = one(&bin, scenario, seed, &dir, false)?;
-            (a, one(&bin, scenario, seed, &dir, true)?)
+            let a = one(&bin, scenario, seed, &dir, None)?;
+            (a, one(&bin, scenario, seed, &dir, Some(subprotocol))?)
         } else {
-            let b = one(&bin, scenario, seed, &dir, true)?;
-            (one(&bin, scenario, seed, &dir, false)?, b)
+            let b = one(&bin, scenario, seed, &dir, Some(subprotocol))?;
+            (one(&bin, scenario, seed, &dir, None)?, b)
         };
         eprintln!(
             "round {}: p50 {:.0} us without, {:.0} us with --live ({} messages)",

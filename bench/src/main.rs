@@ -77,6 +77,10 @@ enum Cmd {
         /// Pairs of runs (without, with), the order alternating.
         #[arg(long, default_value_t = 3)]
         rounds: u32,
+        /// The subprotocol the client offers: foxglove.sdk.v1 (served directly) or
+        /// foxglove.websocket.v1 (its earlier name, renamed by cordon's front listener).
+        #[arg(long, default_value = "foxglove.sdk.v1")]
+        subprotocol: String,
     },
     /// The mission as real processes on the wall clock (`cordon run --clock real`) at
     /// rising speed-ups beside the lockstep run: outcome and command ages, until it fails.
@@ -292,8 +296,8 @@ fn main() -> ExitCode {
             let c = realtime::RealtimeConfig { scenario, seed, speeds, stale_ticks, all, set };
             realtime::run(&c).map(|r| print!("{}", r.markdown())).map_err(exit)
         }
-        Cmd::Live { scenario, seed, rounds } => {
-            live::run(&scenario, seed, rounds).map(|r| print!("{}", r.markdown())).map_err(exit)
+        Cmd::Live { scenario, seed, rounds, subprotocol } => {
+            live::run(&scenario, seed, rounds, &subprotocol).map(|r| print!("{}", r.markdown())).map_err(exit)
         }
         Cmd::Latency(a) => latency(a),
         Cmd::Scale(a) => scale(a),
