@@ -113,7 +113,7 @@ fn fig7_marks_the_four_column_switches() {
     // numbered rings, explained beside the map with each leg's column
     for k in 1..=4 {
         assert!(has_text(&t, &k.to_string()), "{t:?}");
-        assert!(t.iter().any(|s| s.starts_with(&format!("{k}: column "))), "{t:?}");
+        assert!(t.iter().any(|s| s.trim().starts_with(&format!("{k}: column "))), "{t:?}");
     }
 }
 
